@@ -12,6 +12,9 @@ use crate::spec::HandSpec;
 
 /// Abduction about +z and flexion about +y of the finger frame (positive flexion curls the
 /// finger towards −z, the palmar side).
+/// Surface material of the hand's rigid shapes (friction table key).
+pub const SKIN: &str = "skin";
+
 const ABDUCTION_AXIS: Vector3<f64> = Vector3::new(0.0, 0.0, 1.0);
 const FLEXION_AXIS: Vector3<f64> = Vector3::new(0.0, 1.0, 0.0);
 
@@ -29,7 +32,7 @@ pub fn build_multibody(spec: &HandSpec, side: Side) -> MultiBody {
         parent: None,
         joint: Joint { name: "palm_root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
         inertia: Inertia::solid_box(spec.tissue_density, palm_size, Vector3::zeros()),
-        geometries: vec![Geometry { name: "palm_box".into(), shape: Shape::Box { half_extents: palm_size * 0.5 }, pose: Pose::identity() }],
+        geometries: vec![Geometry { name: "palm_box".into(), shape: Shape::Box { half_extents: palm_size * 0.5 }, pose: Pose::identity(), material: SKIN.into() }],
     });
     for finger in Finger::ALL {
         let f = spec.finger(finger);
@@ -64,6 +67,7 @@ pub fn build_multibody(spec: &HandSpec, side: Side) -> MultiBody {
                     name: format!("{name}_{seg_name}_bone"),
                     shape: Shape::Capsule { radius: seg.bone_radius, half_length: 0.5 * seg.length },
                     pose: Pose::new(Matrix3::identity(), Vector3::new(0.5 * seg.length, 0.0, 0.0)),
+                    material: SKIN.into(),
                 }],
             });
             parent = bodies.len() - 1;

@@ -77,6 +77,8 @@ pub struct SceneBody {
     pub pose: Pose,
     /// A device driving it, if any.
     pub device: Option<DeviceCoupling>,
+    /// Surface material (a key of the friction table), `steel` unless the file says otherwise.
+    pub material: String,
 }
 
 /// What to simulate.
@@ -217,7 +219,7 @@ impl Scene {
                 scene.add_hand(&name, hand, control, gain_scale, damping_scale, pose);
             }
         }
-        let body_keys = ["name", "shape", "size_m", "radius_m", "mass_kg", "position_m", "rpy_deg", "device"];
+        let body_keys = ["name", "shape", "size_m", "radius_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
         for (p, t) in entries(&mut r, &root, "body") {
             r.unknown_keys(t, &p, &body_keys);
             let name = r.string(t, &p, "name");
@@ -246,10 +248,11 @@ impl Scene {
                     None
                 }
             };
-            if let (Some(name), Some(shape), Some(mass), Some(pose), Some(device)) = (name, shape, mass, pose, device) {
+            let material = if t.contains_key("material") { r.string(t, &p, "material") } else { Some("steel".to_string()) };
+            if let (Some(name), Some(shape), Some(mass), Some(pose), Some(device), Some(material)) = (name, shape, mass, pose, device, material) {
                 let inertia = shape_inertia(shape, mass);
                 let device = device.map(|_| DeviceCoupling::virtuose(mass, inertia.inertia.trace() / 3.0, scene.timestep));
-                scene.add_body(SceneBody { name, shape, mass, pose, device });
+                scene.add_body(SceneBody { name, shape, mass, pose, device, material });
             }
         }
         let mut names: Vec<&str> = scene.hands.iter().map(|h| h.name.as_str()).chain(scene.bodies.iter().map(|b| b.name.as_str())).collect();

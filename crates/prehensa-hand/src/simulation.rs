@@ -84,7 +84,7 @@ pub struct HandState {
     pub v: Vec<f64>,
 }
 
-fn body_multibody(name: &str, shape: BodyShape, mass: f64) -> MultiBody {
+fn body_multibody(name: &str, shape: BodyShape, mass: f64, material: &str) -> MultiBody {
     let geometry = match shape {
         BodyShape::Box(size) => Shape::Box { half_extents: size * 0.5 },
         BodyShape::Sphere(radius) => Shape::Sphere { radius },
@@ -94,7 +94,7 @@ fn body_multibody(name: &str, shape: BodyShape, mass: f64) -> MultiBody {
         parent: None,
         joint: Joint { name: format!("{name}_free"), kind: JointKind::Fixed, placement: Pose::identity() },
         inertia: shape_inertia(shape, mass),
-        geometries: vec![Geometry { name: format!("{name}_shape"), shape: geometry, pose: Pose::identity() }],
+        geometries: vec![Geometry { name: format!("{name}_shape"), shape: geometry, pose: Pose::identity(), material: material.into() }],
     }])
     .expect("a single body is a valid tree")
 }
@@ -125,7 +125,7 @@ impl Simulation {
         }
         let mut bodies = Vec::new();
         for b in &scene.bodies {
-            articulations.push(ArticulationModel { name: b.name.clone(), body: body_multibody(&b.name, b.shape, b.mass), base: Base::Free, joint_damping: vec![] });
+            articulations.push(ArticulationModel { name: b.name.clone(), body: body_multibody(&b.name, b.shape, b.mass, &b.material), base: Base::Free, joint_damping: vec![] });
             poses.push(b.pose);
             bodies.push(SimBody {
                 name: b.name.clone(),

@@ -27,7 +27,7 @@ fn tool_pressing_on_the_tracked_hand_stays_stable() {
             let mut device = DeviceCoupling::virtuose(mass, 0.4 * mass * radius * radius, timestep);
             device.spring = device.spring.scaled(gain_scale);
             let k_tool = device.spring.k_translation[(0, 0)];
-            scene.add_body(SceneBody { name: "tool".into(), shape: BodyShape::Sphere(radius), mass, pose: start, device: Some(device) });
+            scene.add_body(SceneBody { name: "tool".into(), shape: BodyShape::Sphere(radius), mass, pose: start, device: Some(device), material: "steel".into() });
             let mut sim = Simulation::new(&scene).unwrap();
             let steps = (2.0 / timestep) as usize;
             let mut max_penetration: f64 = 0.0;

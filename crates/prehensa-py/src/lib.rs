@@ -21,6 +21,7 @@ use prehensa_sim::fem::experiments::{indent as fem_indent, sphere_on_plane as fe
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::{load_mesh, write_medit};
 use prehensa_sim::fem::{solve_static, Formulation, Material, SurfaceCompliance, TetMesh};
+use prehensa_sim::step::ContactStatus;
 use prehensa_sim::Pose;
 use prehensa_sim::export::{to_mjcf, to_urdf};
 use pyo3::exceptions::PyValueError;
@@ -386,9 +387,10 @@ impl PyScene {
 
     /// Adds a free rigid body: `shape` 'box' (full `size`, m) or 'sphere' (`radius`, m), `mass` kg,
     /// at `pose` (4×4); `device=True` drives it by a 6-DOF device through the 6D coupling with the
-    /// Virtuose 6D's limits (35 N, 3.1 N·m).
-    #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false))]
-    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool) -> PyResult<()> {
+    /// Virtuose 6D's limits (35 N, 3.1 N·m); `material` names its surface in the friction table.
+    #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false, material = "steel"))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool, material: &str) -> PyResult<()> {
         let shape = match (shape, size, radius) {
             ("box", Some((x, y, z)), None) if x > 0.0 && y > 0.0 && z > 0.0 => BodyShape::Box(Vector3::new(x, y, z)),
             ("sphere", None, Some(r)) if r > 0.0 => BodyShape::Sphere(r),
@@ -403,7 +405,7 @@ impl PyScene {
         let pose = pose.map(|p| pose_from(p, "pose")).transpose()?.unwrap_or_default();
         let inertia = shape_inertia(shape, mass);
         let device = device.then(|| DeviceCoupling::virtuose(mass, inertia.inertia.trace() / 3.0, self.scene.timestep));
-        self.scene.add_body(SceneBody { name: name.into(), shape, mass, pose, device });
+        self.scene.add_body(SceneBody { name: name.into(), shape, mass, pose, device, material: material.into() });
         Ok(())
     }
 }
@@ -417,15 +419,18 @@ struct PyStepReport {
     stages: Vec<(String, f64)>,
     /// Joint-limit constraints active.
     active_limits: usize,
-    /// Gauss–Seidel sweeps on the joint limits.
-    limit_iterations: usize,
-    /// Largest remaining limit violation rate, rad/s.
-    limit_residual: f64,
+    /// Gauss–Seidel sweeps of the contact and limit solve.
+    solver_sweeps: usize,
+    /// Largest residual of the contact law or a limit after the solve, m/s (rad/s).
+    solver_residual: f64,
+    /// Whether the solve reached its tolerance within its sweep cap.
+    solver_converged: bool,
     /// (articulation, reason) of every rolled-back step over the call.
     fallbacks: Vec<(String, String)>,
-    /// Contacts of the last step: (body a, body b, point (3,), normal b→a (3,), gap m, force N),
-    /// bodies named "articulation/body".
-    contacts: Vec<(String, String, [f64; 3], [f64; 3], f64, f64)>,
+    /// Contacts of the last step: (body a, body b, point (3,), normal b→a (3,), gap m, normal
+    /// force N, friction force along the two tangents (2,) N, "open" | "stick" | "slip"), bodies
+    /// named "articulation/body".
+    contacts: Vec<(String, String, [f64; 3], [f64; 3], f64, f64, [f64; 2], &'static str)>,
 }
 
 #[pymethods]
@@ -493,15 +498,23 @@ impl PySimulation {
         let contacts = r
             .contacts
             .iter()
-            .map(|c| (name(c.a), name(c.b), [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, c.force))
+            .map(|c| {
+                let status = match c.status {
+                    ContactStatus::Open => "open",
+                    ContactStatus::Stick => "stick",
+                    ContactStatus::Slip => "slip",
+                };
+                (name(c.a), name(c.b), [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, c.force, [c.friction[0], c.friction[1]], status)
+            })
             .collect();
         PyStepReport {
             contacts,
             time: r.time,
             stages: r.stages.iter().map(|(n, t)| (n.to_string(), *t)).collect(),
             active_limits: r.active_limits,
-            limit_iterations: r.limit_iterations,
-            limit_residual: r.limit_residual,
+            solver_sweeps: r.solver.sweeps,
+            solver_residual: r.solver.residual,
+            solver_converged: r.solver.converged,
             fallbacks,
         }
     }

@@ -1,12 +1,15 @@
 //! Prehensa's physics engine, domain-free: SE(3) helpers, articulated multibodies, kinematics,
-//! inverse kinematics and model exports.
+//! inverse kinematics, finite-element pads, collision, frictional contact, the step pipeline and
+//! model exports.
 
 pub mod collision;
 pub mod config;
 pub mod coupling;
 pub mod dynamics;
+pub mod experiments;
 pub mod export;
 pub mod fem;
+pub mod friction;
 pub mod ik;
 pub mod kinematics;
 pub mod multibody;

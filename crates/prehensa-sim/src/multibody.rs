@@ -121,6 +121,8 @@ pub struct Geometry {
     pub shape: Shape,
     /// Pose of the geometry frame in the body frame.
     pub pose: Pose,
+    /// Surface material, a key of the model's friction table (`skin`, `steel`, …).
+    pub material: String,
 }
 
 /// One rigid body of the tree.
@@ -355,7 +357,7 @@ impl MultiBody {
                     geometries: b
                         .geometries
                         .iter()
-                        .map(|g| Geometry { name: g.name.clone(), shape: g.shape, pose: g.pose.mirrored_y() })
+                        .map(|g| Geometry { name: g.name.clone(), shape: g.shape, pose: g.pose.mirrored_y(), material: g.material.clone() })
                         .collect(),
                 }
             })

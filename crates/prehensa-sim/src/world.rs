@@ -1,11 +1,15 @@
 //! The simulated world: an immutable `Model` (what is simulated) and a mutable `State` (where it
 //! is now). Many states may share one model.
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 
+use crate::collision::narrow::PadSurface;
 use crate::dynamics::Base;
+use crate::fem::{SurfaceCompliance, TetMesh};
+use crate::friction::FrictionTable;
 use crate::multibody::MultiBody;
 use crate::se3::Pose;
+use crate::step::ContactKey;
 
 /// One articulated tree in the world (a hand, a tool, a free object).
 #[derive(Clone, Debug)]
@@ -36,13 +40,74 @@ pub struct StepOptions {
     pub gravity: Vector3<f64>,
     /// Any generalised speed above this (m/s or rad/s) counts as a runaway and is rolled back.
     pub max_speed: f64,
-    /// Gauss–Seidel sweeps allowed for the joint-limit constraints.
-    pub limit_iterations: usize,
+    /// Contact detection and the constraint solve.
+    pub contact: ContactOptions,
 }
 
 impl Default for StepOptions {
     fn default() -> Self {
-        Self { timestep: 1e-3, gravity: Vector3::new(0.0, 0.0, -9.81), max_speed: 1e4, limit_iterations: 50 }
+        Self { timestep: 1e-3, gravity: Vector3::new(0.0, 0.0, -9.81), max_speed: 1e4, contact: ContactOptions::default() }
+    }
+}
+
+/// Settings of contact detection and of the Gauss–Seidel solve of contacts and joint limits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactOptions {
+    /// Contacts are created this far before the surfaces touch, m (no popping).
+    pub margin: f64,
+    /// Fraction of an existing penetration pushed out per step.
+    pub penetration_correction: f64,
+    /// Most Gauss–Seidel sweeps per step; a solve stopped here is reported unconverged.
+    pub max_sweeps: usize,
+    /// The solve stops when every contact's and limit's residual is below this, m/s (rad/s).
+    pub tolerance: f64,
+    /// Above this many contacts for one pad–shape pair, the deepest per cell are kept.
+    pub max_per_pair: usize,
+    /// Cell of that reduction, m.
+    pub reduction_cell: f64,
+}
+
+impl Default for ContactOptions {
+    fn default() -> Self {
+        Self { margin: 1e-3, penetration_correction: 0.2, max_sweeps: 200, tolerance: 1e-6, max_per_pair: 32, reduction_cell: 3e-3 }
+    }
+}
+
+/// A deformable pad fixed on one body: its surface nodes at rest in the body frame and the
+/// condensed compliance of its free surface nodes (the deformation lives in the body frame, so
+/// body motion never strains it).
+#[derive(Clone, Debug)]
+pub struct PadModel {
+    /// Name, unique among pads.
+    pub name: String,
+    /// Articulation carrying it.
+    pub articulation: usize,
+    /// Body carrying it.
+    pub body: usize,
+    /// Surface material (friction table key).
+    pub material: String,
+    /// Boundary nodes of the mesh (mesh indices, ascending).
+    pub surface_nodes: Vec<usize>,
+    /// Rest position of each boundary node in the body frame, m.
+    pub rest: Vec<Vector3<f64>>,
+    /// For each boundary node, its index among the compliance's nodes (`None`: fixed to the body).
+    pub free_index: Vec<Option<usize>>,
+    /// `3m × 3m` compliance of the free boundary nodes in the body frame, m/N.
+    pub compliance: DMatrix<f64>,
+}
+
+impl PadModel {
+    /// A pad from its mesh (in the body frame) and the mesh's surface compliance.
+    pub fn new(name: &str, articulation: usize, body: usize, material: &str, mesh: &TetMesh, compliance: &SurfaceCompliance) -> PadModel {
+        let surface_nodes = mesh.boundary_nodes();
+        let rest = surface_nodes.iter().map(|&v| mesh.nodes()[v]).collect();
+        let free_index = surface_nodes.iter().map(|v| compliance.nodes.binary_search(v).ok()).collect();
+        PadModel { name: name.into(), articulation, body, material: material.into(), surface_nodes, rest, free_index, compliance: compliance.matrix.clone() }
+    }
+
+    /// The 3 × 3 compliance block between two free nodes (indices into the compliance), m/N.
+    pub fn block(&self, i: usize, j: usize) -> nalgebra::Matrix3<f64> {
+        self.compliance.fixed_view::<3, 3>(3 * i, 3 * j).into_owned()
     }
 }
 
@@ -58,6 +123,12 @@ pub enum ModelError {
     /// Two articulations with one name.
     #[error("articulation name '{0}' is used twice")]
     DuplicateName(String),
+    /// A pad that does not fit its model.
+    #[error("pad '{0}': {1}")]
+    Pad(String, String),
+    /// Contact settings out of range.
+    #[error("contact options: {0}")]
+    Contact(String),
 }
 
 /// Everything that is simulated, fixed while stepping.
@@ -67,6 +138,10 @@ pub struct Model {
     pub articulations: Vec<ArticulationModel>,
     /// Step settings.
     pub options: StepOptions,
+    /// Deformable pads on the articulations' bodies.
+    pub pads: Vec<PadModel>,
+    /// Friction coefficients by surface material pair.
+    pub friction: FrictionTable,
 }
 
 impl Model {
@@ -83,7 +158,37 @@ impl Model {
                 return Err(ModelError::DuplicateName(a.name.clone()));
             }
         }
-        Ok(Model { articulations, options })
+        let c = &options.contact;
+        if !(c.margin >= 0.0 && c.margin.is_finite()) || !(0.0..=1.0).contains(&c.penetration_correction) || c.max_sweeps == 0 || !(c.tolerance > 0.0) || !(c.reduction_cell > 0.0) {
+            return Err(ModelError::Contact(format!("expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0 and reduction_cell > 0, got {c:?}")));
+        }
+        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard() })
+    }
+
+    /// Adds a pad, checking it against the articulations.
+    pub fn add_pad(&mut self, pad: PadModel) -> Result<usize, ModelError> {
+        let err = |what: String| ModelError::Pad(pad.name.clone(), what);
+        let Some(art) = self.articulations.get(pad.articulation) else {
+            return Err(err(format!("articulation {} does not exist", pad.articulation)));
+        };
+        if pad.body >= art.body.bodies().len() {
+            return Err(err(format!("body {} does not exist in '{}'", pad.body, art.name)));
+        }
+        let free = pad.free_index.iter().flatten().count();
+        if pad.rest.len() != pad.surface_nodes.len() || pad.free_index.len() != pad.surface_nodes.len() {
+            return Err(err("one rest position and one free index per surface node expected".into()));
+        }
+        if pad.compliance.nrows() != 3 * free || pad.compliance.ncols() != 3 * free {
+            return Err(err(format!("compliance is {}×{}, expected {}×{} for {free} free surface nodes", pad.compliance.nrows(), pad.compliance.ncols(), 3 * free, 3 * free)));
+        }
+        if !pad.compliance.iter().all(|x| x.is_finite()) || !pad.rest.iter().all(|p| p.iter().all(|x| x.is_finite())) {
+            return Err(err("non-finite compliance or rest position".into()));
+        }
+        if self.pads.iter().any(|p| p.name == pad.name) {
+            return Err(err("the name is used twice".into()));
+        }
+        self.pads.push(pad);
+        Ok(self.pads.len() - 1)
     }
 
     /// Index of an articulation by name.
@@ -103,6 +208,15 @@ pub struct ArticulationState {
     pub v: DVector<f64>,
 }
 
+/// Where one pad is: its surface nodes' displacement and their collision tree.
+#[derive(Clone, Debug)]
+pub struct PadState {
+    /// Displacement of each surface node from rest, body frame, m (zero for fixed nodes).
+    pub displacement: Vec<Vector3<f64>>,
+    /// The deformed surface in the world, refitted every step.
+    pub(crate) surface: PadSurface,
+}
+
 /// Everything that changes while stepping.
 #[derive(Clone, Debug)]
 pub struct State {
@@ -110,6 +224,11 @@ pub struct State {
     pub time: f64,
     /// One entry per articulation of the model.
     pub articulations: Vec<ArticulationState>,
+    /// One entry per pad of the model.
+    pub pads: Vec<PadState>,
+    /// The last step's contact impulses (contact frame: normal, two tangents, N·s) by persistent
+    /// key, sorted: the next step starts from them (warm start).
+    pub(crate) warm_start: Vec<(ContactKey, Vector3<f64>)>,
     /// The state before the last step, restored when a step fails its checks.
     pub(crate) last_good: Vec<ArticulationState>,
 }
@@ -127,6 +246,12 @@ impl State {
                 v: DVector::zeros(a.nv()),
             })
             .collect();
-        State { time: 0.0, last_good: articulations.clone(), articulations }
+        let pads = model
+            .pads
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PadState { displacement: vec![Vector3::zeros(); p.rest.len()], surface: PadSurface::new(i as u32, p.surface_nodes.clone(), p.rest.clone()) })
+            .collect();
+        State { time: 0.0, last_good: articulations.clone(), articulations, pads, warm_start: Vec::new() }
     }
 }

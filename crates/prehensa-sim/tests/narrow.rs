@@ -132,7 +132,7 @@ fn adjacent_links_are_excluded() {
     // base → a (joint) → connector (massless, no geometry) → b: (base, a), (a, connector),
     // (connector, b) and (a, b) across the connector.
     use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody};
-    let geo = |n: &str| vec![Geometry { name: n.into(), shape: Shape::Sphere { radius: 0.01 }, pose: Pose::identity() }];
+    let geo = |n: &str| vec![Geometry { name: n.into(), shape: Shape::Sphere { radius: 0.01 }, pose: Pose::identity(), material: "steel".into() }];
     let body = |name: &str, parent: Option<usize>, g: Vec<Geometry>| Body {
         name: name.into(),
         parent,

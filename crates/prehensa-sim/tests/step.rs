@@ -74,7 +74,7 @@ fn joints_never_leave_their_limits() {
             assert!((-0.5..=0.5).contains(q), "step {k}: {q}");
         }
         assert!(report.fallbacks.is_empty());
-        assert!(report.limit_residual < 1e-9);
+        assert!(report.solver.converged && report.solver.residual <= 1e-6);
     }
 }
 
@@ -163,7 +163,7 @@ fn shape_body(name: &str, shape: prehensa_sim::Shape, mass: f64) -> MultiBody {
         parent: None,
         joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
         inertia,
-        geometries: vec![prehensa_sim::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity() }],
+        geometries: vec![prehensa_sim::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() }],
     }])
     .unwrap()
 }

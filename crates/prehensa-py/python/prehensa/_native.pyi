@@ -113,7 +113,7 @@ class Scene:
                  damping_scale: Optional[float] = None, palm_pose: Optional[ArrayLike] = None) -> None:
         """Adds a hand; gains follow the Table III.4 rule times the scales."""
     def add_body(self, name: str, shape: Literal["box", "sphere"] = "box", size: Optional[tuple[float, float, float]] = None,
-                 radius: Optional[float] = None, mass: float = 1.0, pose: Optional[ArrayLike] = None, device: bool = False) -> None:
+                 radius: Optional[float] = None, mass: float = 1.0, pose: Optional[ArrayLike] = None, device: bool = False, material: str = "steel") -> None:
         """Adds a free rigid body, optionally driven by a 6-DOF device (35 N, 3.1 N m limits)."""
 
 class StepReport:
@@ -122,10 +122,11 @@ class StepReport:
     time: float
     stages: list[tuple[str, float]]
     active_limits: int
-    limit_iterations: int
-    limit_residual: float
+    solver_sweeps: int
+    solver_residual: float
+    solver_converged: bool
     fallbacks: list[tuple[str, str]]
-    contacts: list[tuple[str, str, list[float], list[float], float, float]]
+    contacts: list[tuple[str, str, list[float], list[float], float, float, list[float], str]]
 
 class Simulation:
     """A running simulation of a scene."""

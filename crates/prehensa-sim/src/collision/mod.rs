@@ -1,9 +1,10 @@
 //! Collision detection (thesis §IV.2): bounding volumes and hierarchies, the broad phase, signed
-//! distances, and the pad-node narrow phase.
+//! distances, rigid contact manifolds, and the pad-node narrow phase.
 
 pub mod broad;
 pub mod bvh;
 pub mod narrow;
+pub mod rigid;
 pub mod sdf;
 pub mod trimesh;
 pub mod tritri;

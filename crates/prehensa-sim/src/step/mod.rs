@@ -1,23 +1,29 @@
 //! One time step: `step(&Model, &mut State, &Inputs) -> StepReport`.
 //!
-//! Semi-implicit (linearly implicit) Euler in velocity: the actuation's stiffness and damping and
-//! the joint damping enter the velocity update implicitly, `(M + h B + h² K) v⁺ = M v + h (f − c)`,
-//! which is unconditionally stable for positive K and B; positions follow from `v⁺`. Stages, each
-//! in its own module: actuation → free motion → joint limits → integration → checks. Collision and
-//! contact will slot in between free motion and integration.
+//! Moreau–Jean time stepping in velocity/impulse form (thesis §IV.3.3.5.2), each stage in its own
+//! module: free motion (semi-implicit Euler with the actuation's stiffness and damping implicit,
+//! `(M + h B + h² K) v_free = M v + h (f − c)`, unconditionally stable for positive K and B) →
+//! collision → contact assembly (Delassus operator, pads' compliance) → frictional contact and
+//! joint-limit solve (block Gauss–Seidel, exact Coulomb cones) → pad deformation → integration →
+//! checks with rollback.
 
+mod assemble;
 mod checks;
+mod collide;
 mod constraints;
-mod contacts;
+pub mod coulomb;
 mod free_motion;
 mod integrate;
 mod joint_limits;
+mod pads;
+mod report;
+mod solve;
 
-pub use contacts::{Contact, CONTACT_MARGIN};
+pub use report::{Contact, ContactKey, ContactStatus, Fallback, SolverReport, StepReport};
 
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
 use crate::world::{Model, State};
 
@@ -45,34 +51,6 @@ impl Actuation {
 pub struct Inputs {
     /// Per articulation.
     pub actuation: Vec<Actuation>,
-}
-
-/// A step that did not go as planned and what was done about it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Fallback {
-    /// Articulation concerned.
-    pub articulation: String,
-    /// What was detected.
-    pub reason: String,
-}
-
-/// What one step did.
-#[derive(Clone, Debug, Default)]
-pub struct StepReport {
-    /// Time at the end of the step, seconds.
-    pub time: f64,
-    /// Wall-clock seconds per stage, in pipeline order.
-    pub stages: Vec<(&'static str, f64)>,
-    /// Joint-limit constraints active at the end of the step.
-    pub active_limits: usize,
-    /// Gauss–Seidel sweeps used on the constraints (limits and contacts).
-    pub limit_iterations: usize,
-    /// Largest remaining constraint violation rate after the solve (rad/s or m/s).
-    pub limit_residual: f64,
-    /// Contacts between articulations, with their normal forces.
-    pub contacts: Vec<Contact>,
-    /// Articulations whose step was rolled back, and why.
-    pub fallbacks: Vec<Fallback>,
 }
 
 /// Advances the world by one time step.
@@ -107,27 +85,63 @@ pub fn step(model: &Model, state: &mut State, inputs: &Inputs) -> StepReport {
         }
     }
     lap(&mut report, "free_motion");
-    let mut rows = Vec::new();
-    let mut contacts = contacts::add_rows(model, state, &systems, &mut rows);
-    let contact_rows = rows.len();
-    lap(&mut report, "contacts");
+    let poses = collide::body_poses(model, state);
+    collide::update_pads(model, state, &poses);
+    let shapes = collide::placed_shapes(model, &poses);
+    let mut found = Vec::new();
+    collide::detect(model, state, &shapes, &mut found);
+    lap(&mut report, "collision");
+    let mut blocks = assemble::assemble(model, state, &poses, &systems, &found);
+    // Warm start: last step's impulse of the same contact, kept inside this step's cone.
+    let mut impulse: Vec<Vector3<f64>> = found
+        .iter()
+        .map(|c| match state.warm_start.binary_search_by(|(k, _)| k.cmp(&c.key)) {
+            Ok(i) => coulomb::project_on_cone(&state.warm_start[i].1, c.friction.static_mu),
+            Err(_) => Vector3::zeros(),
+        })
+        .collect();
+    let mut status = vec![ContactStatus::Open; found.len()];
+    solve::warm_start(&mut blocks, &impulse, &mut systems);
+    lap(&mut report, "assembly");
     // Limits join when the velocities would cross them; impulses on one row move the others, so
     // crossed limits are looked for again after each solve.
+    let mut rows = Vec::new();
     let mut limit_tags = Vec::new();
     joint_limits::add_crossed(model, state, &systems, &mut rows, &mut limit_tags);
+    let options = &model.options.contact;
     for _round in 0..4 {
-        report.limit_iterations += constraints::solve(&mut rows, &mut systems, model.options.limit_iterations);
+        let r = solve::solve(&mut blocks, &mut impulse, &mut status, &mut rows, &mut systems, options.max_sweeps, options.tolerance);
+        report.solver = SolverReport { sweeps: report.solver.sweeps + r.sweeps, ..r };
         if !joint_limits::add_crossed(model, state, &systems, &mut rows, &mut limit_tags) {
             break;
         }
     }
-    for (contact, row) in contacts.iter_mut().zip(&rows[..contact_rows]) {
-        contact.force = row.lambda / h;
-    }
-    report.active_limits = rows[contact_rows..].iter().filter(|r| r.lambda > 0.0).count();
-    report.limit_residual = rows.iter().map(|r| r.violation(&systems)).fold(0.0, f64::max);
-    report.contacts = contacts;
-    lap(&mut report, "constraints");
+    report.active_limits = rows.iter().filter(|r| r.lambda > 0.0).count();
+    lap(&mut report, "solve");
+    pads::update(model, state, &poses, &found, &impulse);
+    let mut warm: Vec<(ContactKey, Vector3<f64>)> = found.iter().zip(&impulse).map(|(c, p)| (c.key, *p)).collect();
+    warm.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+    warm.dedup_by(|x, y| x.0 == y.0);
+    state.warm_start = warm;
+    report.contacts = found
+        .iter()
+        .zip(&impulse)
+        .zip(&status)
+        .map(|((c, p), s)| Contact {
+            key: c.key,
+            a: c.a,
+            b: c.b,
+            pad: c.pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
+            point: 0.5 * (c.point_a + c.point_b),
+            normal: c.normal,
+            tangents: c.tangents,
+            gap: c.gap,
+            force: p[0] / h,
+            friction: Vector2::new(p[1], p[2]) / h,
+            status: *s,
+        })
+        .collect();
+    lap(&mut report, "deformation");
     for (i, art) in model.articulations.iter().enumerate() {
         if failures[i].is_none() {
             integrate::advance(art, &mut state.articulations[i], &systems[i].velocity, h);

@@ -1,0 +1,3 @@
+//! Virtual experiments on the contact dynamics with closed-form expectations.
+
+pub mod incline;

@@ -1,0 +1,135 @@
+//! Contact assembly: each contact's Jacobian in its frame (normal, two tangents), the velocity
+//! response of each articulation to its impulse, and the Delassus operator
+//! `W = Σ J A⁻¹ Jᵀ + C_s / h²` (thesis Eq. IV-113, IV-122–125; SPEC §4): the articulations'
+//! contact-space inverse inertia plus, for pad nodes, the pad's condensed compliance — a quasi-static
+//! pad under force `P/h` moves its nodes by `C_s P / h` within the step. Contacts on one pad are
+//! coupled through the off-diagonal blocks of its compliance.
+
+use nalgebra::{Matrix3, Matrix3xX, MatrixXx3, Vector3};
+
+use super::collide::{ContactPoint, Poses};
+use super::VelocitySystem;
+use crate::dynamics::Base;
+use crate::friction::FrictionCoefficients;
+use crate::kinematics::point_jacobian;
+use crate::se3::skew;
+use crate::world::{Model, State};
+
+/// One articulation's share of a contact: `u += J v`, and `v += R P` for an impulse `P`.
+pub(crate) struct ContactPart {
+    pub articulation: usize,
+    /// 3 × nv, rows along the contact frame.
+    pub jacobian: Matrix3xX<f64>,
+    /// nv × 3: `A⁻¹ Jᵀ`.
+    pub response: MatrixXx3<f64>,
+}
+
+/// A contact ready for the solve.
+pub(crate) struct ContactBlock {
+    pub parts: Vec<ContactPart>,
+    /// Diagonal Delassus block, contact frame.
+    pub w: Matrix3<f64>,
+    /// Velocity terms independent of the impulses (a pad node's previous deformation relaxing).
+    pub offset: Vector3<f64>,
+    /// Lowest normal velocity allowed (closes at most the gap; pushes out a fraction of a penetration).
+    pub bound: f64,
+    /// Contacts coupled through a shared pad: (other contact, its block `W_ji` of pad compliance).
+    pub couplings: Vec<(usize, Matrix3<f64>)>,
+    /// `Σ_{j≠i} W_pad,ij P_j`, kept up to date as impulses change.
+    pub pad_velocity: Vector3<f64>,
+    /// The contact's own pad-compliance block (part of `w`).
+    pub pad_self: Matrix3<f64>,
+    /// Friction of the material pair.
+    pub friction: FrictionCoefficients,
+}
+
+/// `∂ v_world(point) / ∂ v` of a point moving with `body` of articulation `a`, 3 × nv.
+fn point_velocity_jacobian(model: &Model, state: &State, poses: &Poses, a: usize, body: usize, point: &Vector3<f64>) -> Matrix3xX<f64> {
+    let art = &model.articulations[a];
+    let st = &state.articulations[a];
+    let kin = &poses.kinematics[a];
+    let nb = art.base.dof();
+    let r0 = st.base_pose.rotation;
+    let p_root = st.base_pose.inverse().transform_point(point);
+    let p_body = kin.poses[body].inverse().transform_point(&p_root);
+    let joints = point_jacobian(&art.body, kin, body, &p_body);
+    let mut jac = Matrix3xX::zeros(art.nv());
+    if art.base == Base::Free {
+        jac.fixed_view_mut::<3, 3>(0, 0).copy_from(&r0);
+        jac.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r0 * skew(&p_root)));
+    }
+    let lin = r0 * joints.rows(0, 3);
+    jac.view_mut((0, nb), (3, art.body.dof())).copy_from(&lin);
+    jac
+}
+
+/// Columns: normal, first tangent, second tangent (world frame).
+fn frame(c: &ContactPoint) -> Matrix3<f64> {
+    Matrix3::from_columns(&[c.normal, c.tangents.0, c.tangents.1])
+}
+
+/// Builds the blocks of this step's contacts.
+pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[VelocitySystem], contacts: &[ContactPoint]) -> Vec<ContactBlock> {
+    let h = model.options.timestep;
+    let beta = model.options.contact.penetration_correction;
+    let mut blocks = Vec::with_capacity(contacts.len());
+    for c in contacts {
+        let f = frame(c);
+        let mut parts = Vec::with_capacity(2);
+        for (side, sign, point) in [(c.a, 1.0, &c.point_a), (c.b, -1.0, &c.point_b)] {
+            if model.articulations[side.0].nv() == 0 {
+                continue;
+            }
+            let jacobian = f.transpose() * point_velocity_jacobian(model, state, poses, side.0, side.1, point) * sign;
+            let response = systems[side.0].factor.solve(&jacobian.transpose());
+            parts.push(ContactPart { articulation: side.0, jacobian, response });
+        }
+        let mut w = Matrix3::zeros();
+        for p in &parts {
+            w += &p.jacobian * &p.response;
+        }
+        let mut offset = Vector3::zeros();
+        let mut pad_self = Matrix3::zeros();
+        if let Some((pad, k)) = c.pad {
+            let pm = &model.pads[pad];
+            let rotation = poses.world[pm.articulation][pm.body].rotation;
+            // The node moves by (δ⁺ − δ⁻)/h over the step; −δ⁻/h is known now.
+            offset = -(f.transpose() * rotation * state.pads[pad].displacement[k]) / h;
+            if let Some(i) = pm.free_index[k] {
+                let to_contact = f.transpose() * rotation;
+                pad_self = to_contact * pm.block(i, i) * to_contact.transpose() / (h * h);
+                w += pad_self;
+            }
+        }
+        let bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
+        blocks.push(ContactBlock { parts, w, offset, bound, couplings: Vec::new(), pad_velocity: Vector3::zeros(), pad_self, friction: c.friction });
+    }
+    couple_pad_contacts(model, poses, contacts, &mut blocks);
+    blocks
+}
+
+/// Off-diagonal pad-compliance blocks between contacts on the same pad's free nodes.
+fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], blocks: &mut [ContactBlock]) {
+    let h2 = model.options.timestep * model.options.timestep;
+    // (pad, free index, contact) for every contact on a free pad node, grouped by pad.
+    let mut on_pads: Vec<(usize, usize, usize)> = contacts
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| c.pad.and_then(|(p, k)| model.pads[p].free_index[k].map(|free| (p, free, i))))
+        .collect();
+    on_pads.sort_unstable();
+    for group in on_pads.chunk_by(|x, y| x.0 == y.0) {
+        let pm = &model.pads[group[0].0];
+        let rotation = poses.world[pm.articulation][pm.body].rotation;
+        let to_contact: Vec<Matrix3<f64>> = group.iter().map(|&(_, _, i)| frame(&contacts[i]).transpose() * rotation).collect();
+        for (x, &(_, fi, i)) in group.iter().enumerate() {
+            for (y, &(_, fj, j)) in group.iter().enumerate() {
+                if i != j {
+                    // W_ji: the velocity of contact j per unit impulse on contact i.
+                    let w_ji = to_contact[y] * pm.block(fj, fi) * to_contact[x].transpose() / h2;
+                    blocks[i].couplings.push((j, w_ji));
+                }
+            }
+        }
+    }
+}

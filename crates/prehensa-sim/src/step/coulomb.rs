@@ -1,0 +1,253 @@
+//! The local problem of one contact in the Gauss–Seidel sweep: given its Delassus block `W`
+//! (3 × 3, contact frame: normal, two tangents) and the velocity `q` it would have without its
+//! own impulse, find the impulse `P` with `u = W P + q` satisfying Signorini (`u_n ≥ 0`, `P_n ≥ 0`,
+//! `u_n P_n = 0`, velocities shifted by the normal bound) and Coulomb's law with the exact cone
+//! (`‖P_t‖ ≤ μ P_n`, sliding opposes the sliding velocity) — thesis Eq. IV-105, IV-126–128.
+//!
+//! Sticking is tried first with the static coefficient (a 3 × 3 solve); when its impulse leaves
+//! the cone, the contact slides with the dynamic coefficient: `P_t = −μ P_n s` with `s` the unit
+//! sliding direction, found by a fixed point on `s` (exact in one step when `W`'s tangential
+//! block is isotropic and uncoupled from the normal, as for a point on a free body's centre line).
+
+use nalgebra::{Matrix2, Vector2, Vector3};
+
+use crate::friction::FrictionCoefficients;
+
+/// What a contact does in the solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactStatus {
+    /// No impulse: the surfaces separate or just touch.
+    Open,
+    /// Pressed together without sliding (inside the static cone).
+    Stick,
+    /// Sliding, the friction on the dynamic cone's surface.
+    Slip,
+}
+
+/// Iterations of the sliding-direction fixed point.
+const SLIP_ITERATIONS: usize = 30;
+
+/// Solves one contact; `q` already has the normal bound subtracted from its normal component.
+pub fn solve_local(w: &nalgebra::Matrix3<f64>, q: &Vector3<f64>, friction: FrictionCoefficients) -> (Vector3<f64>, ContactStatus) {
+    if q[0] >= 0.0 {
+        return (Vector3::zeros(), ContactStatus::Open);
+    }
+    if let Some(chol) = w.cholesky() {
+        let p = -chol.solve(q);
+        if p[0] > 0.0 && tangential(&p).norm() <= friction.static_mu * p[0] {
+            return (p, ContactStatus::Stick);
+        }
+    }
+    let mu = friction.dynamic_mu;
+    let slip = Slip::new(w, q, mu);
+    // Fast path: a fixed point on the sliding direction, exact in one step when the tangential
+    // block is isotropic and uncoupled; else a bracketed search over the direction's angle.
+    if let Some(p) = slip.fixed_point().or_else(|| slip.angle_search()) {
+        return (p, ContactStatus::Slip);
+    }
+    // No sliding solution found (degenerate blocks): the projected fixed point of the law.
+    let rho = 3.0 / w.trace();
+    let mut p = Vector3::zeros();
+    for _ in 0..500 {
+        let u = w * p + q;
+        let modified = Vector3::new(u[0] + mu * tangential(&u).norm(), u[1], u[2]);
+        p = project_on_cone(&(p - modified * rho), mu);
+    }
+    let status = if p[0] > 0.0 { ContactStatus::Slip } else { ContactStatus::Open };
+    (p, status)
+}
+
+/// The sliding case: `P = P_n (1, −μ s)` with `s = (cos φ, sin φ)` the sliding direction, `P_n`
+/// closing the normal velocity; a solution has the tangential velocity along `+s`.
+struct Slip {
+    w_nn: f64,
+    w_nt: Vector2<f64>,
+    w_tn: Vector2<f64>,
+    w_tt: Matrix2<f64>,
+    q_n: f64,
+    q_t: Vector2<f64>,
+    mu: f64,
+}
+
+impl Slip {
+    fn new(w: &nalgebra::Matrix3<f64>, q: &Vector3<f64>, mu: f64) -> Slip {
+        Slip {
+            w_nn: w[(0, 0)],
+            w_nt: Vector2::new(w[(0, 1)], w[(0, 2)]),
+            w_tn: Vector2::new(w[(1, 0)], w[(2, 0)]),
+            w_tt: Matrix2::new(w[(1, 1)], w[(1, 2)], w[(2, 1)], w[(2, 2)]),
+            q_n: q[0],
+            q_t: tangential(q),
+            mu,
+        }
+    }
+
+    /// Impulse and tangential velocity when sliding along `s`, if the normal impulse is positive.
+    fn at(&self, s: &Vector2<f64>) -> Option<(Vector3<f64>, Vector2<f64>)> {
+        let denominator = self.w_nn - self.mu * self.w_nt.dot(s);
+        if !(denominator > 0.0) {
+            return None;
+        }
+        let pn = -self.q_n / denominator;
+        let pt: Vector2<f64> = s * (-self.mu * pn);
+        let u_t: Vector2<f64> = self.q_t + self.w_tn * pn + self.w_tt * pt;
+        Some((Vector3::new(pn, pt[0], pt[1]), u_t))
+    }
+
+    fn fixed_point(&self) -> Option<Vector3<f64>> {
+        let mut s: Vector2<f64> = self.q_t + self.w_tn * (-self.q_n / self.w_nn);
+        if !(s.norm() > 0.0) {
+            s = Vector2::new(1.0, 0.0);
+        }
+        s.normalize_mut();
+        for _ in 0..SLIP_ITERATIONS {
+            let (p, u_t) = self.at(&s)?;
+            let speed = u_t.norm();
+            if !(speed > 0.0) {
+                return None;
+            }
+            let next = u_t / speed;
+            if (next - s).norm() < 1e-12 {
+                return Some(p);
+            }
+            s = next;
+        }
+        None
+    }
+
+    /// `s⊥ · u_t(φ)`, zero where the sliding velocity is parallel to `s`; `None` where the normal
+    /// impulse would not be positive or the velocity points against `s`.
+    fn misalignment(&self, phi: f64) -> Option<(f64, Vector3<f64>)> {
+        let s = Vector2::new(phi.cos(), phi.sin());
+        let (p, u_t) = self.at(&s)?;
+        Some((s[0] * u_t[1] - s[1] * u_t[0], p)).filter(|_| s.dot(&u_t) >= 0.0)
+    }
+
+    fn angle_search(&self) -> Option<Vector3<f64>> {
+        const SAMPLES: usize = 72;
+        let step = std::f64::consts::TAU / SAMPLES as f64;
+        let mut prev = self.misalignment(0.0).map(|(g, _)| (0.0, g));
+        for k in 1..=SAMPLES {
+            let phi = k as f64 * step;
+            let here = self.misalignment(phi).map(|(g, _)| (phi, g));
+            if let (Some((a, ga)), Some((b, gb))) = (prev, here) {
+                if ga == 0.0 {
+                    return self.misalignment(a).map(|(_, p)| p);
+                }
+                if ga * gb < 0.0 {
+                    if let Some(p) = self.bisect(a, ga, b) {
+                        return Some(p);
+                    }
+                }
+            }
+            prev = here;
+        }
+        None
+    }
+
+    fn bisect(&self, mut a: f64, mut ga: f64, mut b: f64) -> Option<Vector3<f64>> {
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            let (gm, _) = self.misalignment(m)?;
+            if (gm < 0.0) == (ga < 0.0) {
+                a = m;
+                ga = gm;
+            } else {
+                b = m;
+            }
+        }
+        self.misalignment(0.5 * (a + b)).map(|(_, p)| p)
+    }
+}
+
+fn tangential(v: &Vector3<f64>) -> Vector2<f64> {
+    Vector2::new(v[1], v[2])
+}
+
+/// Projection onto the cone `‖x_t‖ ≤ μ x_n`.
+pub fn project_on_cone(x: &Vector3<f64>, mu: f64) -> Vector3<f64> {
+    let t = tangential(x).norm();
+    if t <= mu * x[0] {
+        return *x;
+    }
+    if mu * t <= -x[0] {
+        return Vector3::zeros();
+    }
+    let n = (x[0] + mu * t) / (1.0 + mu * mu);
+    let scale = if t > 0.0 { mu * n / t } else { 0.0 };
+    Vector3::new(n, x[1] * scale, x[2] * scale)
+}
+
+/// How far `(P, u)` is from satisfying the contact law, in velocity units: the De Saxcé
+/// natural-map residual `‖P − proj(P − ρ (u + μ‖u_t‖ n))‖ / ρ` with `ρ = 3 / tr W`
+/// (zero exactly at a solution). `u` has the normal bound subtracted.
+pub fn residual(w: &nalgebra::Matrix3<f64>, p: &Vector3<f64>, u: &Vector3<f64>, mu: f64) -> f64 {
+    let rho = 3.0 / w.trace();
+    let modified = Vector3::new(u[0] + mu * tangential(u).norm(), u[1], u[2]);
+    (p - project_on_cone(&(p - modified * rho), mu)).norm() / rho
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix3;
+    use rand::{Rng, SeedableRng};
+
+    fn check(w: &Matrix3<f64>, q: &Vector3<f64>, mu: f64) -> (Vector3<f64>, ContactStatus, f64) {
+        let (p, status) = solve_local(w, q, FrictionCoefficients::same(mu));
+        let u = w * p + q;
+        (p, status, residual(w, &p, &u, mu))
+    }
+
+    #[test]
+    fn separating_sticking_and_sliding_point() {
+        let w = Matrix3::identity() * 2.0;
+        let (p, s, _) = check(&w, &Vector3::new(1.0, 5.0, 0.0), 0.5);
+        assert_eq!((p, s), (Vector3::zeros(), ContactStatus::Open));
+        // Approaching at 1 m/s with a small tangential speed: sticks.
+        let (p, s, r) = check(&w, &Vector3::new(-1.0, 0.2, 0.0), 0.5);
+        assert_eq!(s, ContactStatus::Stick);
+        assert!((p - Vector3::new(0.5, -0.1, 0.0)).norm() < 1e-15 && r < 1e-14);
+        // Fast sliding: on the cone, opposite to the sliding direction, normal velocity zero.
+        let (p, s, r) = check(&w, &Vector3::new(-1.0, 3.0, 4.0), 0.5);
+        assert_eq!(s, ContactStatus::Slip);
+        assert!((p - Vector3::new(0.5, -0.15, -0.2)).norm() < 1e-14, "{p}");
+        assert!(r < 1e-14);
+    }
+
+    #[test]
+    fn static_above_dynamic_keeps_what_sticks() {
+        let w = Matrix3::identity();
+        let q = Vector3::new(-1.0, 0.7, 0.0);
+        let (p, s) = solve_local(&w, &q, FrictionCoefficients { static_mu: 0.8, dynamic_mu: 0.5 });
+        assert_eq!(s, ContactStatus::Stick);
+        assert!((p[1] + 0.7).abs() < 1e-15);
+        let (p, s) = solve_local(&w, &Vector3::new(-1.0, 0.9, 0.0), FrictionCoefficients { static_mu: 0.8, dynamic_mu: 0.5 });
+        assert_eq!(s, ContactStatus::Slip);
+        assert!((p[1] + 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn random_coupled_blocks_solve_the_law() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut worst: f64 = 0.0;
+        for _ in 0..2000 {
+            let a = Matrix3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            let w = a * a.transpose() + Matrix3::identity() * rng.random_range(0.3..2.0);
+            let q = Vector3::from_fn(|_, _| rng.random_range(-2.0..2.0));
+            let mu = rng.random_range(0.0..1.2);
+            let (p, _, r) = check(&w, &q, mu);
+            assert!(tangential(&p).norm() <= mu * p[0] * (1.0 + 1e-12) + 1e-15, "outside the cone");
+            worst = worst.max(r / (1.0 + q.norm()));
+        }
+        assert!(worst < 1e-6, "worst relative residual {worst:e}");
+    }
+
+    #[test]
+    fn cone_projection() {
+        assert_eq!(project_on_cone(&Vector3::new(1.0, 0.1, 0.0), 0.5), Vector3::new(1.0, 0.1, 0.0));
+        assert_eq!(project_on_cone(&Vector3::new(-1.0, 0.1, 0.0), 0.5), Vector3::zeros());
+        let p = project_on_cone(&Vector3::new(1.0, 2.0, 0.0), 0.5);
+        assert!((p[1] - 0.5 * p[0]).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,101 @@
+//! What a step hands to the next stages: contacts with their forces, the solver's outcome,
+//! per-stage timings and fallbacks.
+
+use nalgebra::{Vector2, Vector3};
+
+pub use super::coulomb::ContactStatus;
+
+/// What a contact is between; the same key on consecutive steps is the same contact (warm start).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ContactKey {
+    /// Two rigid shapes: (articulation, geometry) each, and the touching features.
+    Rigid {
+        /// First shape.
+        a: (u32, u32),
+        /// Second shape.
+        b: (u32, u32),
+        /// Feature ids on each.
+        features: (u32, u32),
+    },
+    /// A pad's surface node against a rigid shape.
+    PadNode {
+        /// The pad.
+        pad: u32,
+        /// The pad mesh's node.
+        node: u32,
+        /// (articulation, geometry) of the other shape.
+        other: (u32, u32),
+    },
+}
+
+/// One contact of a step and the force it carried.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// Persistent key.
+    pub key: ContactKey,
+    /// (articulation, body) of the first side (the pad's body for a pad contact).
+    pub a: (usize, usize),
+    /// (articulation, body) of the second side.
+    pub b: (usize, usize),
+    /// (pad, mesh node) when the first side is a pad node.
+    pub pad: Option<(usize, usize)>,
+    /// Contact point, midway between the two sides, world frame, m.
+    pub point: Vector3<f64>,
+    /// Unit normal from `b` towards `a`, world frame.
+    pub normal: Vector3<f64>,
+    /// Tangents completing the contact frame.
+    pub tangents: (Vector3<f64>, Vector3<f64>),
+    /// Signed gap at the start of the step, m.
+    pub gap: f64,
+    /// Normal force on `a` over the step (impulse / h), N.
+    pub force: f64,
+    /// Friction force on `a` along the two tangents, N.
+    pub friction: Vector2<f64>,
+    /// Open, sticking or sliding.
+    pub status: ContactStatus,
+}
+
+impl Contact {
+    /// Total force on side `a`, world frame, N.
+    pub fn force_vector(&self) -> Vector3<f64> {
+        self.normal * self.force + self.tangents.0 * self.friction[0] + self.tangents.1 * self.friction[1]
+    }
+}
+
+/// A step that did not go as planned and what was done about it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fallback {
+    /// Articulation concerned.
+    pub articulation: String,
+    /// What was detected.
+    pub reason: String,
+}
+
+/// How the constraint solve (contacts and joint limits) ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolverReport {
+    /// Gauss–Seidel sweeps used.
+    pub sweeps: usize,
+    /// Largest residual of the contact law or of a limit at the end, m/s (rad/s for limits).
+    pub residual: f64,
+    /// Whether the residual reached the tolerance within the sweep cap (an unconverged solve is
+    /// still applied — its impulses are feasible — but is reported here).
+    pub converged: bool,
+}
+
+/// What one step did.
+#[derive(Clone, Debug, Default)]
+pub struct StepReport {
+    /// Time at the end of the step, seconds.
+    pub time: f64,
+    /// Wall-clock seconds per stage, in pipeline order.
+    pub stages: Vec<(&'static str, f64)>,
+    /// Joint-limit constraints active at the end of the step.
+    pub active_limits: usize,
+    /// The constraint solve.
+    pub solver: SolverReport,
+    /// Contacts with their forces.
+    pub contacts: Vec<Contact>,
+    /// Articulations whose step was rolled back, and why.
+    pub fallbacks: Vec<Fallback>,
+}

@@ -1,0 +1,91 @@
+//! The constraint solve: nonlinear block Gauss–Seidel over the contacts (each a 3 × 3 local
+//! Coulomb problem, `coulomb.rs`) and the joint-limit rows, on impulses, warm-started, stopped by
+//! the largest residual of the contact law (thesis §IV.3.3.4; SPEC §4).
+
+use nalgebra::Vector3;
+
+use super::assemble::ContactBlock;
+use super::constraints::Row;
+use super::coulomb::{residual, solve_local, ContactStatus};
+use super::report::SolverReport;
+use super::VelocitySystem;
+
+/// Relative velocity of a contact now (contact frame), bound not subtracted.
+fn contact_velocity(block: &ContactBlock, impulse: &Vector3<f64>, systems: &[VelocitySystem]) -> Vector3<f64> {
+    let mut u = block.offset + block.pad_velocity + block.pad_self * impulse;
+    for p in &block.parts {
+        let v = &systems[p.articulation].velocity;
+        for r in 0..3 {
+            u[r] += p.jacobian.row(r).iter().zip(v.iter()).map(|(j, x)| j * x).sum::<f64>();
+        }
+    }
+    u
+}
+
+/// Applies an impulse change on contact `i` to the articulations and to the contacts sharing its pad.
+fn apply(blocks: &mut [ContactBlock], i: usize, delta: &Vector3<f64>, systems: &mut [VelocitySystem]) {
+    for p in &blocks[i].parts {
+        let v = &mut systems[p.articulation].velocity;
+        for c in 0..3 {
+            v.axpy(delta[c], &p.response.column(c), 1.0);
+        }
+    }
+    for k in 0..blocks[i].couplings.len() {
+        let (j, w_ji) = blocks[i].couplings[k];
+        blocks[j].pad_velocity += w_ji * delta;
+    }
+}
+
+/// Starts from the previous step's impulses (already projected into the cones).
+pub(crate) fn warm_start(blocks: &mut [ContactBlock], impulse: &[Vector3<f64>], systems: &mut [VelocitySystem]) {
+    for (i, p) in impulse.iter().enumerate() {
+        if *p != Vector3::zeros() {
+            apply(blocks, i, p, systems);
+        }
+    }
+}
+
+/// Solves contacts and rows together from the current impulses; velocities in `systems` end
+/// constrained.
+pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], max_sweeps: usize, tolerance: f64) -> SolverReport {
+    let mut report = SolverReport::default();
+    for _ in 0..max_sweeps {
+        report.sweeps += 1;
+        for i in 0..blocks.len() {
+            let u = contact_velocity(&blocks[i], &impulse[i], systems);
+            let mut q = u - blocks[i].w * impulse[i];
+            q[0] -= blocks[i].bound;
+            let (p, st) = solve_local(&blocks[i].w, &q, blocks[i].friction);
+            let delta = p - impulse[i];
+            if delta != Vector3::zeros() {
+                apply(blocks, i, &delta, systems);
+                impulse[i] = p;
+            }
+            status[i] = st;
+        }
+        for row in rows.iter_mut() {
+            row.relax(systems);
+        }
+        report.residual = measure(blocks, impulse, status, rows, systems);
+        if report.residual <= tolerance {
+            report.converged = true;
+            break;
+        }
+    }
+    report
+}
+
+/// Largest residual over contacts and rows.
+fn measure(blocks: &[ContactBlock], impulse: &[Vector3<f64>], status: &[ContactStatus], rows: &[Row], systems: &[VelocitySystem]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (i, b) in blocks.iter().enumerate() {
+        let mut u = contact_velocity(b, &impulse[i], systems);
+        u[0] -= b.bound;
+        let mu = if status[i] == ContactStatus::Slip { b.friction.dynamic_mu } else { b.friction.static_mu };
+        worst = worst.max(residual(&b.w, &impulse[i], &u, mu));
+    }
+    for r in rows {
+        worst = worst.max(r.residual(systems));
+    }
+    worst
+}
