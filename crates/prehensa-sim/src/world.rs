@@ -94,6 +94,9 @@ pub struct PadModel {
     pub free_index: Vec<Option<usize>>,
     /// `3m × 3m` compliance of the free boundary nodes in the body frame, m/N.
     pub compliance: DMatrix<f64>,
+    /// Stiffness-proportional damping time `α`, s: the pad obeys `K (δ + α δ̇) = f` (Kelvin–Voigt;
+    /// 0 is the thesis's purely quasi-static pad, which lets a body bounce and rock on it).
+    pub damping_time: f64,
 }
 
 impl PadModel {
@@ -102,7 +105,7 @@ impl PadModel {
         let surface_nodes = mesh.boundary_nodes();
         let rest = surface_nodes.iter().map(|&v| mesh.nodes()[v]).collect();
         let free_index = surface_nodes.iter().map(|v| compliance.nodes.binary_search(v).ok()).collect();
-        PadModel { name: name.into(), articulation, body, material: material.into(), surface_nodes, rest, free_index, compliance: compliance.matrix.clone() }
+        PadModel { name: name.into(), articulation, body, material: material.into(), surface_nodes, rest, free_index, compliance: compliance.matrix.clone(), damping_time: 0.0 }
     }
 
     /// The 3 × 3 compliance block between two free nodes (indices into the compliance), m/N.
@@ -180,6 +183,9 @@ impl Model {
         }
         if pad.compliance.nrows() != 3 * free || pad.compliance.ncols() != 3 * free {
             return Err(err(format!("compliance is {}×{}, expected {}×{} for {free} free surface nodes", pad.compliance.nrows(), pad.compliance.ncols(), 3 * free, 3 * free)));
+        }
+        if !(pad.damping_time >= 0.0 && pad.damping_time.is_finite()) {
+            return Err(err(format!("damping_time must be a finite time ≥ 0 s, got {}", pad.damping_time)));
         }
         if !pad.compliance.iter().all(|x| x.is_finite()) || !pad.rest.iter().all(|p| p.iter().all(|x| x.is_finite())) {
             return Err(err("non-finite compliance or rest position".into()));

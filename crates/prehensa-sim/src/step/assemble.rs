@@ -2,8 +2,10 @@
 //! response of each articulation to its impulse, and the Delassus operator
 //! `W = Σ J A⁻¹ Jᵀ + C_s / h²` (thesis Eq. IV-113, IV-122–125; SPEC §4): the articulations'
 //! contact-space inverse inertia plus, for pad nodes, the pad's condensed compliance — a quasi-static
-//! pad under force `P/h` moves its nodes by `C_s P / h` within the step. Contacts on one pad are
-//! coupled through the off-diagonal blocks of its compliance.
+//! pad under force `P/h` moves its nodes by `C_s P / h` within the step. With the pad's damping
+//! time `α` (`K (δ + α δ̇) = f`), `δ⁺ = (C_s P + α δ⁻) / (h + α)`, so the node moves at
+//! `(C_s P − h δ⁻) / (h (h + α))`: the compliance term becomes `C_s / (h (h + α))`. Contacts on one
+//! pad are coupled through the off-diagonal blocks of its compliance.
 
 use nalgebra::{Matrix3, Matrix3xX, MatrixXx3, Vector3};
 
@@ -93,11 +95,12 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
         if let Some((pad, k)) = c.pad {
             let pm = &model.pads[pad];
             let rotation = poses.world[pm.articulation][pm.body].rotation;
-            // The node moves by (δ⁺ − δ⁻)/h over the step; −δ⁻/h is known now.
-            offset = -(f.transpose() * rotation * state.pads[pad].displacement[k]) / h;
+            // The node moves by (δ⁺ − δ⁻)/h over the step; its δ⁻ part is known now.
+            let alpha = pm.damping_time;
+            offset = -(f.transpose() * rotation * state.pads[pad].displacement[k]) / (h + alpha);
             if let Some(i) = pm.free_index[k] {
                 let to_contact = f.transpose() * rotation;
-                pad_self = to_contact * pm.block(i, i) * to_contact.transpose() / (h * h);
+                pad_self = to_contact * pm.block(i, i) * to_contact.transpose() / (h * (h + alpha));
                 w += pad_self;
             }
         }
@@ -110,7 +113,7 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
 
 /// Off-diagonal pad-compliance blocks between contacts on the same pad's free nodes.
 fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], blocks: &mut [ContactBlock]) {
-    let h2 = model.options.timestep * model.options.timestep;
+    let h = model.options.timestep;
     // (pad, free index, contact) for every contact on a free pad node, grouped by pad.
     let mut on_pads: Vec<(usize, usize, usize)> = contacts
         .iter()
@@ -120,13 +123,14 @@ fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], 
     on_pads.sort_unstable();
     for group in on_pads.chunk_by(|x, y| x.0 == y.0) {
         let pm = &model.pads[group[0].0];
+        let scale = 1.0 / (h * (h + pm.damping_time));
         let rotation = poses.world[pm.articulation][pm.body].rotation;
         let to_contact: Vec<Matrix3<f64>> = group.iter().map(|&(_, _, i)| frame(&contacts[i]).transpose() * rotation).collect();
         for (x, &(_, fi, i)) in group.iter().enumerate() {
             for (y, &(_, fj, j)) in group.iter().enumerate() {
                 if i != j {
                     // W_ji: the velocity of contact j per unit impulse on contact i.
-                    let w_ji = to_contact[y] * pm.block(fj, fi) * to_contact[x].transpose() / h2;
+                    let w_ji = to_contact[y] * pm.block(fj, fi) * to_contact[x].transpose() * scale;
                     blocks[i].couplings.push((j, w_ji));
                 }
             }

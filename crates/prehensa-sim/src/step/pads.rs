@@ -1,6 +1,6 @@
-//! Pad deformation after the solve: each pad's quasi-static displacement under this step's
-//! contact forces, `δ = C_s f` with `f = P / h` on its contact nodes (body frame), kept in the
-//! state for the next step's collision and relaxation term.
+//! Pad deformation after the solve: each pad's displacement under this step's contact impulses,
+//! `δ⁺ = (C_s P + α δ⁻) / (h + α)` (body frame; `α` the pad's damping time, 0 for the
+//! quasi-static `δ = C_s f`), kept in the state for the next step's collision and velocity terms.
 
 use nalgebra::{DVector, Vector3};
 
@@ -18,20 +18,22 @@ pub(crate) fn update(model: &Model, state: &mut State, poses: &Poses, contacts: 
         }
         let pm = &model.pads[pad];
         let world = c.normal * p[0] + c.tangents.0 * p[1] + c.tangents.1 * p[2];
-        let body = poses.world[pm.articulation][pm.body].rotation.transpose() * world / h;
+        let body = poses.world[pm.articulation][pm.body].rotation.transpose() * world;
         loads[pad].push((free, body));
     }
     for ((pm, ps), load) in model.pads.iter().zip(state.pads.iter_mut()).zip(&loads) {
+        let alpha = pm.damping_time;
+        let keep = alpha / (h + alpha);
         if load.is_empty() {
-            ps.displacement.iter_mut().for_each(|d| *d = Vector3::zeros());
+            ps.displacement.iter_mut().for_each(|d| *d *= keep);
             continue;
         }
         let mut u = DVector::zeros(pm.compliance.nrows());
-        for (free, f) in load {
-            u.gemv(1.0, &pm.compliance.columns(3 * free, 3), f, 1.0);
+        for (free, p) in load {
+            u.gemv(1.0 / (h + alpha), &pm.compliance.columns(3 * free, 3), p, 1.0);
         }
         for (d, free) in ps.displacement.iter_mut().zip(&pm.free_index) {
-            *d = free.map(|m| Vector3::new(u[3 * m], u[3 * m + 1], u[3 * m + 2])).unwrap_or_else(Vector3::zeros);
+            *d = free.map(|m| Vector3::new(u[3 * m], u[3 * m + 1], u[3 * m + 2]) + *d * keep).unwrap_or_else(Vector3::zeros);
         }
     }
 }
