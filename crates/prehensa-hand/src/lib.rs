@@ -6,6 +6,7 @@ pub mod anthropometry;
 pub mod collider;
 pub mod build;
 pub mod controllers;
+pub mod experiments;
 pub mod couplings;
 pub mod gains;
 pub mod hand;

@@ -1,0 +1,3 @@
+//! Grasp experiments on the hand's pads with closed-form expectations (thesis §IV.4.5).
+
+pub mod pinch;
