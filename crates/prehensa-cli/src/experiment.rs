@@ -1,4 +1,5 @@
-//! `prehensa experiment`: virtual experiments with JSON out (`indent`, `sphere-on-plane`).
+//! `prehensa experiment`: virtual experiments with JSON out (`indent`, `sphere-on-plane`,
+//! `pad-compression`, `incline`, `pinch`).
 
 use std::path::PathBuf;
 
@@ -8,6 +9,9 @@ use prehensa_sim::fem::experiments::{indent, sphere_on_plane, IndenterShape};
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::load_mesh;
 use prehensa_sim::fem::{Formulation, Material, TetMesh};
+use prehensa_sim::experiments::incline::Incline;
+use prehensa_sim::friction::FrictionCoefficients;
+use prehensa_hand::experiments::pinch::Pinch;
 
 /// Arguments of `prehensa experiment`.
 #[derive(Args, Debug)]
@@ -52,6 +56,47 @@ enum Which {
         /// Depths in metres, comma-separated.
         #[arg(long, value_delimiter = ',', default_values_t = vec![0.0, 5e-4, 1e-3, 1.5e-3, 2e-3, 2.5e-3])]
         depths: Vec<f64>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        hand: crate::hand_args::HandArgs,
+    },
+    /// A block released on a tilted plane: sticks below the friction angle, slides above.
+    Incline {
+        /// Slope, degrees.
+        #[arg(long, default_value_t = 30.0)]
+        angle: f64,
+        /// Static friction coefficient.
+        #[arg(long, default_value_t = 0.5)]
+        mu: f64,
+        /// Dynamic friction coefficient (default: equal to --mu).
+        #[arg(long)]
+        mu_dynamic: Option<f64>,
+        /// Block mass, kg.
+        #[arg(long, default_value_t = 1.0)]
+        mass: f64,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 1.0)]
+        duration: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Two index-finger pulps squeezing an upright cylinder with a set grip force.
+    Pinch {
+        /// Friction coefficient pulp–cylinder.
+        #[arg(long, default_value_t = 0.5)]
+        mu: f64,
+        /// Grip force of each finger, N.
+        #[arg(long, default_value_t = 1.226)]
+        grip_force: f64,
+        /// Cylinder mass, kg.
+        #[arg(long, default_value_t = 0.1)]
+        mass: f64,
+        /// Simulated time after release, s.
+        #[arg(long, default_value_t = 2.0)]
+        duration: f64,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -154,6 +199,45 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             let curve = prehensa_hand::pads::pad_compression(&hand, f, &pad, &depths, plate_angle.to_radians())?;
             let material = hand.spec().pads.material.as_str();
             print("pad-compression", &curve, serde_json::json!({"finger": finger, "pad": pad, "plate_angle_deg": plate_angle, "material": material}), json)
+        }
+        Which::Incline { angle, mu, mu_dynamic, mass, duration, json } => {
+            let friction = FrictionCoefficients { static_mu: mu, dynamic_mu: mu_dynamic.unwrap_or(mu) };
+            if !(friction.dynamic_mu <= friction.static_mu && friction.dynamic_mu >= 0.0) {
+                bail!("--mu-dynamic: expected 0 ≤ dynamic ≤ static ({mu}), got {}", friction.dynamic_mu);
+            }
+            if !(mass > 0.0 && duration > 0.0 && angle.is_finite() && (0.0..90.0).contains(&angle)) {
+                bail!("--angle in [0, 90) degrees, --mass and --duration positive");
+            }
+            let r = Incline { angle: angle.to_radians(), friction, mass, duration, timestep: 1e-3 }.run()?;
+            let out = serde_json::json!({
+                "experiment": "incline", "angle_deg": angle, "mu": mu, "mu_dynamic": friction.dynamic_mu, "mass_kg": mass,
+                "sliding": r.sliding, "acceleration": r.acceleration, "expected_acceleration": r.expected_acceleration,
+                "displacement": r.displacement, "max_penetration": r.max_penetration, "converged": r.converged,
+                "friction_angle_deg": mu.atan().to_degrees(),
+            });
+            if json {
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                println!("incline {angle}° (friction angle {:.2}°): {}", mu.atan().to_degrees(), if r.sliding { "slides" } else { "sticks" });
+                println!("  acceleration {:.6} m/s² (closed form {:.6}), displacement {:.6} m, max penetration {:.2e} m", r.acceleration, r.expected_acceleration, r.displacement, r.max_penetration);
+            }
+            Ok(())
+        }
+        Which::Pinch { mu, grip_force, mass, duration, json, hand } => {
+            let hand = hand.build()?;
+            let r = Pinch { mu, grip_force, mass, duration, ..Default::default() }.run(&hand)?;
+            let out = serde_json::json!({
+                "experiment": "pinch", "mu": mu, "grip_force_n": grip_force, "mass_kg": mass,
+                "held": r.held, "slip": r.slip, "final_speed": r.final_speed, "threshold_mu": r.threshold_mu,
+                "mean_contacts": r.mean_contacts, "unconverged_steps": r.unconverged_steps,
+            });
+            if json {
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                println!("pinch μ = {mu} (threshold m g / 2F = {:.4}): {}", r.threshold_mu, if r.held { "held" } else { "slipped" });
+                println!("  slip {:.4} m, final speed {:.2e} m/s, {:.1} contacts on average", r.slip, r.final_speed, r.mean_contacts);
+            }
+            Ok(())
         }
         Which::SphereOnPlane { radius, resolution, density, common } => {
             let (material, formulation) = common.material()?;

@@ -20,7 +20,21 @@ pub const TISSUE_POISSON: f64 = 0.49;
 /// The thesis's rubber, Pa.
 pub const RUBBER_YOUNG: f64 = 1.0e7;
 
+/// Damping time of the pads in contact, s: `K (δ + α δ̇) = f` (Kelvin–Voigt). In-vivo fingertip
+/// pulp relaxes with time constants from a few to ~100 ms (Pawluk & Howe 1999, J. Biomech. Eng.
+/// 121:178–183); 10 ms damps the bounce and rocking of a quasi-static pad without making it creep
+/// visibly over a grasp.
+pub const PAD_DAMPING_TIME: f64 = 0.01;
+
 impl PadMaterial {
+    /// Surface material of the pad in the friction table.
+    pub fn surface(self) -> &'static str {
+        match self {
+            PadMaterial::Human => "skin",
+            PadMaterial::Rubber => "rubber",
+        }
+    }
+
     /// The linear-elastic material and the element used with it.
     pub fn material(self) -> (Material, Formulation) {
         match self {
@@ -121,6 +135,21 @@ pub fn default_cache_dir() -> std::path::PathBuf {
         return std::path::PathBuf::from(home).join(".cache").join("prehensa");
     }
     std::env::temp_dir().join("prehensa")
+}
+
+/// The hand's pads as engine pads on articulation `articulation` (its bodies in the hand's link
+/// order), names prefixed with `prefix/`, compliances through the cache folder `cache`.
+pub fn pad_models(hand: &Hand, articulation: usize, prefix: &str, cache: &std::path::Path) -> Result<Vec<prehensa_sim::world::PadModel>, FemError> {
+    let surface = hand.spec().pads.material.surface();
+    let mut out = Vec::new();
+    for pad in hand.pads()? {
+        let (compliance, _) = pad.compliance(cache)?;
+        let body = hand.multibody().body_index(&pad.link).expect("pads sit on the hand's links");
+        let mut model = prehensa_sim::world::PadModel::new(&format!("{prefix}/{}", pad.name), articulation, body, surface, &pad.mesh, &compliance);
+        model.damping_time = PAD_DAMPING_TIME;
+        out.push(model);
+    }
+    Ok(out)
 }
 
 impl Pad {

@@ -1,4 +1,5 @@
-//! A scene: the hands and rigid bodies to simulate, how they are driven, and the step settings.
+//! A scene: the hands, rigid bodies and fixed shapes to simulate, how they are driven, the
+//! friction table and the step settings.
 //! Built in code or read from a TOML file (every problem reported at once).
 
 use std::path::Path;
@@ -6,7 +7,8 @@ use std::path::Path;
 use nalgebra::Vector3;
 use prehensa_sim::config::{ConfigError, Problem, Reader};
 use prehensa_sim::coupling::SpatialSpring;
-use prehensa_sim::{Inertia, Pose};
+use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
+use prehensa_sim::{Inertia, Pose, Shape};
 use toml::{Table, Value};
 
 use crate::anatomy::Side;
@@ -29,6 +31,9 @@ pub struct SceneHand {
     pub damping_scale: f64,
     /// Initial palm pose in the world (also the initial target).
     pub palm_pose: Pose,
+    /// Whether the hand carries its soft pads (finite-element, in the contact solve); without
+    /// them only its bone capsules and palm box touch things.
+    pub pads: bool,
 }
 
 /// A rigid body's shape and size.
@@ -38,6 +43,32 @@ pub enum BodyShape {
     Box(Vector3<f64>),
     /// Sphere of radius, metres.
     Sphere(f64),
+    /// Solid cylinder along the body's x axis, centred: radius and full length, metres.
+    Cylinder(f64, f64),
+}
+
+impl BodyShape {
+    /// The engine shape.
+    pub fn shape(self) -> Shape {
+        match self {
+            BodyShape::Box(size) => Shape::Box { half_extents: size * 0.5 },
+            BodyShape::Sphere(radius) => Shape::Sphere { radius },
+            BodyShape::Cylinder(radius, length) => Shape::Cylinder { radius, half_length: 0.5 * length },
+        }
+    }
+}
+
+/// A fixed shape of the world (a floor, a table, a support).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneFixed {
+    /// Name, unique in the scene.
+    pub name: String,
+    /// The shape (a half-space is the floor `z ≤ 0` of its frame).
+    pub shape: Shape,
+    /// Its pose in the world.
+    pub pose: Pose,
+    /// Surface material (friction table key).
+    pub material: String,
 }
 
 /// A 6-DOF device (a haptic arm) driving a body through the 6D coupling.
@@ -92,13 +123,17 @@ pub struct Scene {
     pub hands: Vec<SceneHand>,
     /// Free rigid bodies.
     pub bodies: Vec<SceneBody>,
+    /// Fixed shapes.
+    pub fixed: Vec<SceneFixed>,
+    /// Friction coefficients by material pair (the bundled table, with the file's entries).
+    pub friction: FrictionTable,
     /// Generalised speed (m/s, rad/s) above which a step counts as a runaway and is rolled back.
     pub max_speed: f64,
 }
 
 impl Default for Scene {
     fn default() -> Self {
-        Scene { timestep: 1e-3, gravity: Vector3::new(0.0, 0.0, -9.81), hands: Vec::new(), bodies: Vec::new(), max_speed: 1e4 }
+        Scene { timestep: 1e-3, gravity: Vector3::new(0.0, 0.0, -9.81), hands: Vec::new(), bodies: Vec::new(), fixed: Vec::new(), friction: FrictionTable::standard(), max_speed: 1e4 }
     }
 }
 
@@ -137,9 +172,14 @@ impl Scene {
         Scene::default()
     }
 
-    /// Adds a hand.
+    /// Adds a hand with its pads.
     pub fn add_hand(&mut self, name: &str, hand: Hand, control: FingerControl, gain_scale: f64, damping_scale: f64, palm_pose: Pose) {
-        self.hands.push(SceneHand { name: name.into(), hand, control, gain_scale, damping_scale, palm_pose });
+        self.hands.push(SceneHand { name: name.into(), hand, control, gain_scale, damping_scale, palm_pose, pads: true });
+    }
+
+    /// Adds a fixed shape.
+    pub fn add_fixed(&mut self, fixed: SceneFixed) {
+        self.fixed.push(fixed);
     }
 
     /// Adds a free rigid body.
@@ -162,7 +202,7 @@ impl Scene {
     pub fn parse(text: &str, file: &str, folder: &Path) -> Result<Scene, ConfigError> {
         let root = Reader::parse(text).map_err(|p| ConfigError { file: file.into(), what: WHAT, problems: vec![p] })?;
         let mut r = Reader::new();
-        r.unknown_keys(&root, "", &["timestep_s", "gravity_m_s2", "max_speed", "hand", "body"]);
+        r.unknown_keys(&root, "", &["timestep_s", "gravity_m_s2", "max_speed", "hand", "body", "fixed", "friction"]);
         let mut scene = Scene::new();
         if root.contains_key("timestep_s") {
             if let Some(h) = r.positive(&root, "", "timestep_s", "time step in s") {
@@ -182,7 +222,7 @@ impl Scene {
                 scene.gravity = Vector3::from(g);
             }
         }
-        let hand_keys = ["name", "side", "model", "hand_length_m", "sex", "percentile", "control", "gain_scale", "damping_scale", "palm_position_m", "palm_rpy_deg"];
+        let hand_keys = ["name", "side", "model", "hand_length_m", "sex", "percentile", "control", "gain_scale", "damping_scale", "palm_position_m", "palm_rpy_deg", "pads"];
         for (p, t) in entries(&mut r, &root, "hand") {
             r.unknown_keys(t, &p, &hand_keys);
             let name = r.string(t, &p, "name");
@@ -217,9 +257,12 @@ impl Scene {
             });
             if let (Some(name), Some(hand), Some(control), Some(gain_scale), Some(damping_scale), Some(pose)) = (name, hand, control, gain_scale, damping_scale, pose) {
                 scene.add_hand(&name, hand, control, gain_scale, damping_scale, pose);
+                if let Some(pads) = boolean_or(&mut r, t, &p, "pads", true) {
+                    scene.hands.last_mut().expect("just added").pads = pads;
+                }
             }
         }
-        let body_keys = ["name", "shape", "size_m", "radius_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
+        let body_keys = ["name", "shape", "size_m", "radius_m", "length_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
         for (p, t) in entries(&mut r, &root, "body") {
             r.unknown_keys(t, &p, &body_keys);
             let name = r.string(t, &p, "name");
@@ -233,8 +276,13 @@ impl Scene {
                     }
                 }),
                 "sphere" => r.positive(t, &p, "radius_m", "radius in m").map(BodyShape::Sphere),
+                "cylinder" => {
+                    let radius = r.positive(t, &p, "radius_m", "radius in m");
+                    let length = r.positive(t, &p, "length_m", "length in m");
+                    radius.zip(length).map(|(a, l)| BodyShape::Cylinder(a, l))
+                }
                 other => {
-                    r.problem(&format!("{p}.shape"), format!("expected \"box\" or \"sphere\", got \"{other}\""));
+                    r.problem(&format!("{p}.shape"), format!("expected \"box\", \"sphere\" or \"cylinder\", got \"{other}\""));
                     None
                 }
             });
@@ -255,7 +303,50 @@ impl Scene {
                 scene.add_body(SceneBody { name, shape, mass, pose, device, material });
             }
         }
-        let mut names: Vec<&str> = scene.hands.iter().map(|h| h.name.as_str()).chain(scene.bodies.iter().map(|b| b.name.as_str())).collect();
+        let fixed_keys = ["name", "shape", "size_m", "radius_m", "length_m", "position_m", "rpy_deg", "material"];
+        for (p, t) in entries(&mut r, &root, "fixed") {
+            r.unknown_keys(t, &p, &fixed_keys);
+            let name = r.string(t, &p, "name");
+            let shape = r.string(t, &p, "shape").and_then(|s| match s.as_str() {
+                "plane" => Some(Shape::HalfSpace),
+                "box" => r.numbers::<3>(t, &p, "size_m").and_then(|v| {
+                    if v.iter().all(|x| *x > 0.0) {
+                        Some(Shape::Box { half_extents: Vector3::from(v) * 0.5 })
+                    } else {
+                        r.problem(&format!("{p}.size_m"), format!("expected three positive sizes in m, got {v:?}"));
+                        None
+                    }
+                }),
+                "sphere" => r.positive(t, &p, "radius_m", "radius in m").map(|radius| Shape::Sphere { radius }),
+                "cylinder" | "capsule" => {
+                    let radius = r.positive(t, &p, "radius_m", "radius in m");
+                    let length = r.positive(t, &p, "length_m", "length in m");
+                    radius.zip(length).map(|(radius, l)| if s == "cylinder" { Shape::Cylinder { radius, half_length: 0.5 * l } } else { Shape::Capsule { radius, half_length: 0.5 * l } })
+                }
+                other => {
+                    r.problem(&format!("{p}.shape"), format!("expected \"plane\", \"box\", \"sphere\", \"cylinder\" or \"capsule\", got \"{other}\""));
+                    None
+                }
+            });
+            let pose = pose_from(&mut r, t, &p, "position_m", "rpy_deg");
+            let material = if t.contains_key("material") { r.string(t, &p, "material") } else { Some("steel".to_string()) };
+            if let (Some(name), Some(shape), Some(pose), Some(material)) = (name, shape, pose, material) {
+                scene.add_fixed(SceneFixed { name, shape, pose, material });
+            }
+        }
+        for (p, t) in entries(&mut r, &root, "friction") {
+            r.unknown_keys(t, &p, &["a", "b", "static", "dynamic"]);
+            let a = r.string(t, &p, "a");
+            let b = r.string(t, &p, "b");
+            let st = r.number(t, &p, "static");
+            let dy = if t.contains_key("dynamic") { r.number(t, &p, "dynamic") } else { st };
+            if let (Some(a), Some(b), Some(st), Some(dy)) = (a, b, st, dy) {
+                if let Err(e) = scene.friction.set(&a, &b, FrictionCoefficients { static_mu: st, dynamic_mu: dy }) {
+                    r.problem(&p, e.what);
+                }
+            }
+        }
+        let mut names: Vec<&str> = scene.hands.iter().map(|h| h.name.as_str()).chain(scene.bodies.iter().map(|b| b.name.as_str())).chain(scene.fixed.iter().map(|f| f.name.as_str())).collect();
         names.sort_unstable();
         for w in names.windows(2) {
             if w[0] == w[1] {
@@ -272,5 +363,21 @@ pub fn shape_inertia(shape: BodyShape, mass: f64) -> Inertia {
     match shape {
         BodyShape::Box(size) => Inertia::solid_box(mass / (size[0] * size[1] * size[2]), size, Vector3::zeros()),
         BodyShape::Sphere(radius) => Inertia::solid_sphere(mass, radius),
+        BodyShape::Cylinder(radius, length) => {
+            let axial = 0.5 * mass * radius * radius;
+            let across = mass * (3.0 * radius * radius + length * length) / 12.0;
+            Inertia { mass, com: Vector3::zeros(), inertia: nalgebra::Matrix3::from_diagonal(&Vector3::new(axial, across, across)) }
+        }
+    }
+}
+
+fn boolean_or(r: &mut Reader, t: &Table, prefix: &str, key: &str, default: bool) -> Option<bool> {
+    match t.get(key) {
+        None => Some(default),
+        Some(Value::Boolean(b)) => Some(*b),
+        Some(other) => {
+            r.problem(&Reader::path(prefix, key), format!("expected true or false, got {}", other.type_str()));
+            None
+        }
     }
 }

@@ -6,13 +6,18 @@ use prehensa_sim::coupling::{add_base_coupling, clamp_wrench};
 use prehensa_sim::dynamics::Base;
 use prehensa_sim::step::{step, Actuation, Inputs, StepReport};
 use prehensa_sim::world::{ArticulationModel, Model, ModelError, State, StepOptions};
-use prehensa_sim::{Body, Geometry, Joint, JointKind, MultiBody, Pose, Shape};
+use prehensa_sim::fem::FemError;
+use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose};
 use thiserror::Error;
 
 use crate::anatomy::FINGER_DOF;
 use crate::controllers::{CouplingGains, HandController, HandTarget};
 use crate::hand::Hand;
+use crate::pads::{default_cache_dir, pad_models};
 use crate::scene::{shape_inertia, BodyShape, DeviceCoupling, Scene};
+
+/// Name of the articulation that carries a scene's fixed shapes.
+pub const WORLD: &str = "world";
 
 /// Why a simulation call failed.
 #[derive(Debug, Error)]
@@ -41,6 +46,9 @@ pub enum SimulationError {
     /// The body has no device.
     #[error("body '{0}' is not driven by a device")]
     NoDevice(String),
+    /// A hand's pads could not be built.
+    #[error("pads of hand '{0}': {1}")]
+    Pads(String, FemError),
 }
 
 struct SimHand {
@@ -85,10 +93,7 @@ pub struct HandState {
 }
 
 fn body_multibody(name: &str, shape: BodyShape, mass: f64, material: &str) -> MultiBody {
-    let geometry = match shape {
-        BodyShape::Box(size) => Shape::Box { half_extents: size * 0.5 },
-        BodyShape::Sphere(radius) => Shape::Sphere { radius },
-    };
+    let geometry = shape.shape();
     MultiBody::new(name, vec![Body {
         name: name.into(),
         parent: None,
@@ -137,7 +142,25 @@ impl Simulation {
                 saturated: false,
             });
         }
-        let model = Model::new(articulations, StepOptions { timestep: scene.timestep, gravity: scene.gravity, max_speed: scene.max_speed, ..Default::default() })?;
+        if !scene.fixed.is_empty() {
+            // Every fixed shape on one welded body.
+            let geometries = scene.fixed.iter().map(|f| Geometry { name: f.name.clone(), shape: f.shape, pose: f.pose, material: f.material.clone() }).collect();
+            let world = MultiBody::new(WORLD, vec![Body { name: WORLD.into(), parent: None, joint: Joint { name: format!("{WORLD}_weld"), kind: JointKind::Fixed, placement: Pose::identity() }, inertia: Inertia::zero(), geometries }])
+                .map_err(|e| SimulationError::Model(ModelError::Contact(e.to_string())))?;
+            articulations.push(ArticulationModel { name: WORLD.into(), body: world, base: Base::Fixed, joint_damping: vec![] });
+            poses.push(Pose::identity());
+        }
+        let mut model = Model::new(articulations, StepOptions { timestep: scene.timestep, gravity: scene.gravity, max_speed: scene.max_speed, ..Default::default() })?;
+        model.friction = scene.friction.clone();
+        let cache = default_cache_dir();
+        for (h, sh) in scene.hands.iter().zip(&hands) {
+            if !h.pads {
+                continue;
+            }
+            for pad in pad_models(&h.hand, sh.articulation, &h.name, &cache).map_err(|e| SimulationError::Pads(h.name.clone(), e))? {
+                model.add_pad(pad)?;
+            }
+        }
         let state = State::new(&model, &poses);
         Ok(Simulation { model, state, hands, bodies })
     }

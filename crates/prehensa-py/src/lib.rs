@@ -12,7 +12,7 @@ use prehensa_hand::anatomy::FINGER_DOF;
 use prehensa_hand::model_file::write_hand_spec;
 use prehensa_hand::controllers::FingerControl;
 use prehensa_hand::gains;
-use prehensa_hand::scene::{shape_inertia, BodyShape, DeviceCoupling, Scene, SceneBody};
+use prehensa_hand::scene::{shape_inertia, BodyShape, DeviceCoupling, Scene, SceneBody, SceneFixed};
 use prehensa_hand::simulation::Simulation;
 use prehensa_hand::pads::pad_compression as hand_pad_compression;
 use prehensa_hand::{Finger, Hand, Sex, Side};
@@ -21,8 +21,11 @@ use prehensa_sim::fem::experiments::{indent as fem_indent, sphere_on_plane as fe
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::{load_mesh, write_medit};
 use prehensa_sim::fem::{solve_static, Formulation, Material, SurfaceCompliance, TetMesh};
+use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_sim::experiments::incline::Incline;
+use prehensa_sim::friction::FrictionCoefficients;
 use prehensa_sim::step::ContactStatus;
-use prehensa_sim::Pose;
+use prehensa_sim::{Pose, Shape};
 use prehensa_sim::export::{to_mjcf, to_urdf};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -369,9 +372,11 @@ impl PyScene {
 
     /// Adds a hand driven by `control` ('joint-pd', 'joint-pid', 'fingertip-pd'), its coupling
     /// stiffness scaled by `gain_scale` and damping by `damping_scale` (default: `gain_scale`)
-    /// from the Table III.4 design, the palm starting at `palm_pose` (4×4, world).
-    #[pyo3(signature = (hand, name, control = "joint-pd", gain_scale = 1.0, damping_scale = None, palm_pose = None))]
-    fn add_hand(&mut self, hand: &PyHand, name: &str, control: &str, gain_scale: f64, damping_scale: Option<f64>, palm_pose: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    /// from the Table III.4 design, the palm starting at `palm_pose` (4×4, world); `pads=False`
+    /// leaves out the soft pads (only bone capsules and the palm box touch things).
+    #[pyo3(signature = (hand, name, control = "joint-pd", gain_scale = 1.0, damping_scale = None, palm_pose = None, pads = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_hand(&mut self, hand: &PyHand, name: &str, control: &str, gain_scale: f64, damping_scale: Option<f64>, palm_pose: Option<&Bound<'_, PyAny>>, pads: bool) -> PyResult<()> {
         let control = FingerControl::parse(control).ok_or_else(|| value_error(format!("control: expected joint-pd, joint-pid or fingertip-pd, got '{control}'")))?;
         let damping_scale = damping_scale.unwrap_or(gain_scale);
         if !(gain_scale > 0.0 && damping_scale > 0.0) {
@@ -382,19 +387,49 @@ impl PyScene {
         }
         let pose = palm_pose.map(|p| pose_from(p, "palm_pose")).transpose()?.unwrap_or_default();
         self.scene.add_hand(name, hand.hand.clone(), control, gain_scale, damping_scale, pose);
+        self.scene.hands.last_mut().expect("just added").pads = pads;
         Ok(())
+    }
+
+    /// Adds a fixed shape: `shape` 'plane' (the floor z ≤ 0 of `pose`), 'box' (full `size`, m),
+    /// 'sphere' (`radius`), 'cylinder' or 'capsule' (`radius`, `length`, along the frame's x),
+    /// at `pose` (4×4, world), surface `material`.
+    #[pyo3(signature = (name, shape = "plane", size = None, radius = None, length = None, pose = None, material = "steel"))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_fixed(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, length: Option<f64>, pose: Option<&Bound<'_, PyAny>>, material: &str) -> PyResult<()> {
+        let shape = match (shape, size, radius, length) {
+            ("plane", None, None, None) => Shape::HalfSpace,
+            ("box", Some((x, y, z)), None, None) if x > 0.0 && y > 0.0 && z > 0.0 => Shape::Box { half_extents: Vector3::new(x, y, z) * 0.5 },
+            ("sphere", None, Some(r), None) if r > 0.0 => Shape::Sphere { radius: r },
+            ("cylinder", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => Shape::Cylinder { radius: r, half_length: 0.5 * l },
+            ("capsule", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => Shape::Capsule { radius: r, half_length: 0.5 * l },
+            _ => return Err(value_error("shape: 'plane' takes no size, 'box' a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' and 'capsule' a positive radius and length")),
+        };
+        if self.scene.hands.iter().any(|h| h.name == name) || self.scene.bodies.iter().any(|b| b.name == name) || self.scene.fixed.iter().any(|f| f.name == name) {
+            return Err(value_error(format!("name '{name}' is already used in the scene")));
+        }
+        let pose = pose.map(|p| pose_from(p, "pose")).transpose()?.unwrap_or_default();
+        self.scene.add_fixed(SceneFixed { name: name.into(), shape, pose, material: material.into() });
+        Ok(())
+    }
+
+    /// Sets the friction between two surface materials (`dynamic` defaults to `static`).
+    #[pyo3(signature = (a, b, static_mu, dynamic_mu = None))]
+    fn set_friction(&mut self, a: &str, b: &str, static_mu: f64, dynamic_mu: Option<f64>) -> PyResult<()> {
+        self.scene.friction.set(a, b, FrictionCoefficients { static_mu, dynamic_mu: dynamic_mu.unwrap_or(static_mu) }).map_err(value_error)
     }
 
     /// Adds a free rigid body: `shape` 'box' (full `size`, m) or 'sphere' (`radius`, m), `mass` kg,
     /// at `pose` (4×4); `device=True` drives it by a 6-DOF device through the 6D coupling with the
     /// Virtuose 6D's limits (35 N, 3.1 N·m); `material` names its surface in the friction table.
-    #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false, material = "steel"))]
+    #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false, material = "steel", length = None))]
     #[allow(clippy::too_many_arguments)]
-    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool, material: &str) -> PyResult<()> {
-        let shape = match (shape, size, radius) {
-            ("box", Some((x, y, z)), None) if x > 0.0 && y > 0.0 && z > 0.0 => BodyShape::Box(Vector3::new(x, y, z)),
-            ("sphere", None, Some(r)) if r > 0.0 => BodyShape::Sphere(r),
-            _ => return Err(value_error("shape: 'box' takes a positive size=(x, y, z), 'sphere' a positive radius")),
+    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool, material: &str, length: Option<f64>) -> PyResult<()> {
+        let shape = match (shape, size, radius, length) {
+            ("box", Some((x, y, z)), None, None) if x > 0.0 && y > 0.0 && z > 0.0 => BodyShape::Box(Vector3::new(x, y, z)),
+            ("sphere", None, Some(r), None) if r > 0.0 => BodyShape::Sphere(r),
+            ("cylinder", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => BodyShape::Cylinder(r, l),
+            _ => return Err(value_error("shape: 'box' takes a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' a positive radius and length (along x)")),
         };
         if !(mass > 0.0) {
             return Err(value_error(format!("mass: expected a positive mass in kg, got {mass}")));
@@ -815,6 +850,59 @@ fn pad_compression<'py>(py: Python<'py>, hand: &PyHand, finger: &str, pad: &str,
     curve_dict(py, &curve)
 }
 
+/// A block released at rest on a plane tilted by `angle` radians: dict with sliding, acceleration
+/// (fitted, m/s² down the slope), expected_acceleration (closed form), displacement (m),
+/// max_penetration (m), converged, time and position (arrays).
+#[pyfunction]
+#[pyo3(signature = (angle, mu, mass = 1.0, duration = 1.0, mu_dynamic = None, timestep = 1e-3))]
+fn incline<'py>(py: Python<'py>, angle: f64, mu: f64, mass: f64, duration: f64, mu_dynamic: Option<f64>, timestep: f64) -> PyResult<Bound<'py, PyDict>> {
+    let friction = FrictionCoefficients { static_mu: mu, dynamic_mu: mu_dynamic.unwrap_or(mu) };
+    if !(friction.static_mu >= 0.0 && friction.dynamic_mu >= 0.0 && friction.dynamic_mu <= friction.static_mu) {
+        return Err(value_error(format!("mu, mu_dynamic: expected 0 ≤ mu_dynamic ≤ mu, got {mu} and {}", friction.dynamic_mu)));
+    }
+    if !(angle.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&angle)) || !(mass > 0.0) || !(duration > 0.0) {
+        return Err(value_error("angle: expected radians in [0, π/2); mass and duration positive"));
+    }
+    let r = Incline { angle, friction, mass, duration, timestep }.run().map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("sliding", r.sliding)?;
+    out.set_item("acceleration", r.acceleration)?;
+    out.set_item("expected_acceleration", r.expected_acceleration)?;
+    out.set_item("displacement", r.displacement)?;
+    out.set_item("max_penetration", r.max_penetration)?;
+    out.set_item("converged", r.converged)?;
+    out.set_item("time", PyArray1::from_slice(py, &r.time))?;
+    out.set_item("position", PyArray1::from_slice(py, &r.position))?;
+    Ok(out)
+}
+
+/// Two index pulps of `hand` (the default right hand if None) squeeze an upright cylinder of
+/// `mass` kg with `grip_force` N each: dict with held, slip (m), final_speed (m/s), threshold_mu,
+/// mean_contacts, unconverged_steps, time and slip_history (arrays).
+#[pyfunction]
+#[pyo3(signature = (mu, grip_force, mass, duration = 2.0, hand = None))]
+fn pinch<'py>(py: Python<'py>, mu: f64, grip_force: f64, mass: f64, duration: f64, hand: Option<&PyHand>) -> PyResult<Bound<'py, PyDict>> {
+    let default;
+    let hand = match hand {
+        Some(h) => &h.hand,
+        None => {
+            default = Hand::default_hand(Side::Right);
+            &default
+        }
+    };
+    let r = Pinch { mu, grip_force, mass, duration, ..Default::default() }.run(hand).map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("held", r.held)?;
+    out.set_item("slip", r.slip)?;
+    out.set_item("final_speed", r.final_speed)?;
+    out.set_item("threshold_mu", r.threshold_mu)?;
+    out.set_item("mean_contacts", r.mean_contacts)?;
+    out.set_item("unconverged_steps", r.unconverged_steps)?;
+    out.set_item("time", PyArray1::from_slice(py, &r.time))?;
+    out.set_item("slip_history", PyArray1::from_slice(py, &r.slip_history))?;
+    Ok(out)
+}
+
 /// Native core of the `prehensa` package.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -828,5 +916,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(indent, m)?)?;
     m.add_function(wrap_pyfunction!(sphere_on_plane, m)?)?;
     m.add_function(wrap_pyfunction!(pad_compression, m)?)?;
+    m.add_function(wrap_pyfunction!(incline, m)?)?;
+    m.add_function(wrap_pyfunction!(pinch, m)?)?;
     Ok(())
 }

@@ -110,11 +110,18 @@ class Scene:
     @property
     def body_names(self) -> list[str]: ...
     def add_hand(self, hand: Hand, name: str, control: Control = "joint-pd", gain_scale: float = 1.0,
-                 damping_scale: Optional[float] = None, palm_pose: Optional[ArrayLike] = None) -> None:
-        """Adds a hand; gains follow the Table III.4 rule times the scales."""
-    def add_body(self, name: str, shape: Literal["box", "sphere"] = "box", size: Optional[tuple[float, float, float]] = None,
-                 radius: Optional[float] = None, mass: float = 1.0, pose: Optional[ArrayLike] = None, device: bool = False, material: str = "steel") -> None:
+                 damping_scale: Optional[float] = None, palm_pose: Optional[ArrayLike] = None, pads: bool = True) -> None:
+        """Adds a hand (with its soft pads unless pads=False); gains follow the Table III.4 rule times the scales."""
+    def add_body(self, name: str, shape: Literal["box", "sphere", "cylinder"] = "box", size: Optional[tuple[float, float, float]] = None,
+                 radius: Optional[float] = None, mass: float = 1.0, pose: Optional[ArrayLike] = None, device: bool = False,
+                 material: str = "steel", length: Optional[float] = None) -> None:
         """Adds a free rigid body, optionally driven by a 6-DOF device (35 N, 3.1 N m limits)."""
+    def add_fixed(self, name: str, shape: Literal["plane", "box", "sphere", "cylinder", "capsule"] = "plane",
+                  size: Optional[tuple[float, float, float]] = None, radius: Optional[float] = None,
+                  length: Optional[float] = None, pose: Optional[ArrayLike] = None, material: str = "steel") -> None:
+        """Adds a fixed shape (a floor, a table, a support)."""
+    def set_friction(self, a: str, b: str, static_mu: float, dynamic_mu: Optional[float] = None) -> None:
+        """Sets the friction coefficients of a pair of surface materials."""
 
 class StepReport:
     """What one step did."""
@@ -190,3 +197,6 @@ def indent(mesh: TetMesh, young: float, poisson: float, indenter: str = "plate",
 def sphere_on_plane(radius: float = 0.01, resolution: int = 6, young: float = 1e7, poisson: float = 0.49,
                     formulation: str = "anp", density: float = 1100.0, depths: Optional[ArrayLike] = None) -> dict[str, object]: ...
 def pad_compression(hand: Hand, finger: str, pad: str, depths: ArrayLike, plate_angle: float = 0.0) -> dict[str, object]: ...
+def incline(angle: float, mu: float, mass: float = 1.0, duration: float = 1.0, mu_dynamic: Optional[float] = None,
+            timestep: float = 1e-3) -> dict[str, object]: ...
+def pinch(mu: float, grip_force: float, mass: float, duration: float = 2.0, hand: Optional[Hand] = None) -> dict[str, object]: ...

@@ -5,6 +5,8 @@
   condensed surface compliance the contact solver uses.
 - ``sphere_on_plane``: the thesis's elastic sphere pressed onto a rigid plane (Fig. IV.109).
 - ``pad_compression``: a rigid flat plate pressed onto one of a hand's pads.
+- ``incline``: a block on a tilted plane (friction angle, sliding acceleration).
+- ``pinch``: two fingertip pulps squeezing an upright cylinder (threshold ``μ = m g / 2F``).
 """
 
 from __future__ import annotations
@@ -37,3 +39,20 @@ def pad_compression(hand, finger: str, pad: str, depths: npt.ArrayLike, plate_an
     """A plate pressed onto ``{finger}_{pad}_pad`` (pad: proximal, middle, distal; the thumb has
     proximal and distal) from the palmar side, tilted ``plate_angle`` radians towards the tip."""
     return _native.pad_compression(hand, finger, pad, np.asarray(depths, dtype=float), plate_angle)
+
+
+def incline(angle: float, mu: float, mass: float = 1.0, duration: float = 1.0,
+            mu_dynamic: Optional[float] = None) -> dict:
+    """A block released at rest on a plane tilted by ``angle`` radians, static friction ``mu``
+    (dynamic ``mu_dynamic``, default ``mu``): ``sliding`` (bool), ``acceleration`` (m/s² down the
+    slope, fitted), ``expected_acceleration`` (``g (sin θ − μ cos θ)`` or 0), ``displacement`` (m),
+    ``max_penetration`` (m), ``time`` and ``position`` arrays."""
+    return _native.incline(angle, mu, mass, duration, mu_dynamic)
+
+
+def pinch(mu: float, grip_force: float, mass: float, duration: float = 2.0, hand=None) -> dict:
+    """Two index pulps of ``hand`` (default right hand) squeeze an upright cylinder of ``mass`` kg
+    with ``grip_force`` N each; after its support is withdrawn: ``held`` (bool), ``slip`` (m,
+    relative to the fingers), ``final_speed`` (m/s), ``threshold_mu`` (``m g / 2F``),
+    ``mean_contacts``, ``time`` and ``slip_history`` arrays."""
+    return _native.pinch(mu, grip_force, mass, duration, hand)

@@ -1,0 +1,79 @@
+"""Frictional contact against closed-form mechanics: the block on an incline (friction angle,
+sliding acceleration g (sin θ − μ cos θ)) and the vertical two-finger pinch (held iff
+2 μ F ≥ m g)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import prehensa
+from prehensa import experiments
+
+G = 9.81
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.5, 0.9])
+def test_incline_friction_angle(mu: float) -> None:
+    critical = math.atan(mu)
+    below = experiments.incline(critical - math.radians(1.0), mu)
+    above = experiments.incline(critical + math.radians(1.0), mu)
+    assert not below["sliding"] and abs(below["displacement"]) < 1e-6
+    assert above["sliding"]
+    assert below["converged"] and above["converged"]
+
+
+@pytest.mark.parametrize("angle_deg,mu,mu_dynamic", [(30, 0.3, 0.3), (45, 0.5, 0.4), (60, 0.0, None), (35, 0.6, 0.5)])
+def test_incline_sliding_acceleration(angle_deg: float, mu: float, mu_dynamic) -> None:
+    theta = math.radians(angle_deg)
+    r = experiments.incline(theta, mu, mass=2.0, duration=0.5, mu_dynamic=mu_dynamic)
+    md = mu if mu_dynamic is None else mu_dynamic
+    expected = G * (math.sin(theta) - md * math.cos(theta))
+    if math.tan(theta) <= mu:
+        assert not r["sliding"]
+        return
+    assert r["sliding"]
+    assert r["acceleration"] == pytest.approx(expected, rel=1e-6)
+    # Positions follow x = a t (t + h) / 2 of semi-implicit Euler under a constant force.
+    t = np.asarray(r["time"])
+    h = t[0]
+    np.testing.assert_allclose(r["position"], expected * t * (t + h) / 2, rtol=1e-5, atol=1e-9)
+    assert r["max_penetration"] < 1e-8
+    print(f"\nincline {angle_deg}° μs={mu} μd={md}: a = {r['acceleration']:.9f} vs {expected:.9f} m/s²")
+
+
+def test_static_friction_above_dynamic_sticks_then_slides() -> None:
+    # tan 30° = 0.577: sticks with μs = 0.6, slides with μs = 0.55 even though μd = 0.5 either way.
+    theta = math.radians(30)
+    assert not experiments.incline(theta, 0.6, mu_dynamic=0.5)["sliding"]
+    r = experiments.incline(theta, 0.55, mu_dynamic=0.5)
+    assert r["sliding"] and r["acceleration"] == pytest.approx(G * (0.5 - 0.5 * math.cos(theta)), rel=1e-6)
+
+
+def test_incline_refuses_bad_input() -> None:
+    with pytest.raises(ValueError, match="mu"):
+        experiments.incline(0.3, 0.4, mu_dynamic=0.5)
+    with pytest.raises(ValueError, match="angle"):
+        experiments.incline(2.0, 0.4)
+
+
+def test_pinch_threshold() -> None:
+    mass, threshold = 0.1, 0.4
+    grip = mass * G / (2 * threshold)
+    slipped = experiments.pinch(0.9 * threshold, grip, mass, duration=1.0)
+    held = experiments.pinch(1.1 * threshold, grip, mass, duration=1.0)
+    assert slipped["threshold_mu"] == pytest.approx(threshold)
+    assert not slipped["held"] and slipped["slip"] > 0.05
+    assert held["held"] and held["slip"] < 5e-3 and held["final_speed"] < 1e-3
+    assert held["unconverged_steps"] == 0
+    print(f"\npinch μ*={threshold}: 0.9 μ* slipped {slipped['slip']:.3f} m, 1.1 μ* held (slip {held['slip'] * 1e3:.2f} mm)")
+
+
+def test_step_report_carries_friction_and_solver_outcome() -> None:
+    scene = prehensa.Scene()
+    scene.add_body("cube", shape="box", size=(0.05, 0.05, 0.05), mass=0.5, pose=np.eye(4))
+    sim = prehensa.Simulation(scene)
+    report = sim.step(10)
+    assert report.solver_converged and report.solver_residual >= 0.0 and report.solver_sweeps >= 1
