@@ -45,8 +45,10 @@ fn tool_pressing_on_the_tracked_hand_stays_stable() {
                 last = Some(report);
             }
             let report = last.unwrap();
-            // Pressing: a contact carries the push, the penetration stays small, all settles.
-            let force: f64 = report.contacts.iter().map(|c| c.force).sum();
+            // Pressing: the contacts (pads and bones against the tool) carry the push, the
+            // penetration stays small, all settles. The hand is side a: the tool feels minus the
+            // contacts' forces, upwards.
+            let force: f64 = -report.contacts.iter().map(|c| c.force_vector()[2]).sum::<f64>();
             assert!(force > 10.0, "h {timestep} gains ×{gain_scale}: contact force {force}");
             assert!(max_penetration < 2e-3, "penetration {max_penetration}");
             for v in sim.velocities() {
