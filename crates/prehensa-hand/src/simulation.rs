@@ -240,6 +240,23 @@ impl Simulation {
         Ok(())
     }
 
+    /// Puts a hand's joints at `joints` (radians, clamped into the limits), at rest, and makes
+    /// them its target: a starting posture, not a motion (nothing is simulated in between).
+    pub fn place_hand(&mut self, name: &str, joints: &[f64]) -> Result<(), SimulationError> {
+        let i = self.hand_index(name)?;
+        if joints.len() != FINGER_DOF || !joints.iter().all(|x| x.is_finite()) {
+            return Err(SimulationError::BadTarget { name: name.into(), what: "joints must be 20 finite angles in radians".into() });
+        }
+        let h = &mut self.hands[i];
+        let q: Vec<f64> = joints.iter().zip(h.hand.joint_limits()).map(|(v, (lo, hi))| v.clamp(lo, hi)).collect();
+        let st = &mut self.state.articulations[h.articulation];
+        st.q.copy_from_slice(&q);
+        st.v.fill(0.0);
+        h.target.joints = q;
+        h.target.joint_rates.fill(0.0);
+        Ok(())
+    }
+
     /// Sets the pose (and twist, `(linear; angular)` in the device frame) of a body's device.
     pub fn set_device_pose(&mut self, name: &str, pose: Pose, twist: Vector6<f64>) -> Result<(), SimulationError> {
         let i = self.body_index(name)?;

@@ -7,7 +7,7 @@
 //! `(C_s P − h δ⁻) / (h (h + α))`: the compliance term becomes `C_s / (h (h + α))`. Contacts on one
 //! pad are coupled through the off-diagonal blocks of its compliance.
 
-use nalgebra::{Matrix3, Matrix3xX, MatrixXx3, Vector3};
+use nalgebra::{Matrix3, Matrix3x6, Matrix6xX, MatrixXx3, MatrixXx6, Vector3};
 
 use super::collide::{ContactPoint, Poses};
 use super::VelocitySystem;
@@ -17,11 +17,11 @@ use crate::kinematics::point_jacobian;
 use crate::se3::skew;
 use crate::world::{Model, State};
 
-/// One articulation's share of a contact: `u += J v`, and `v += R P` for an impulse `P`.
+/// One articulation's share of a contact: `u += Jᵀᵀ v`, and `v += R P` for an impulse `P`.
 pub(crate) struct ContactPart {
     pub articulation: usize,
-    /// 3 × nv, rows along the contact frame.
-    pub jacobian: Matrix3xX<f64>,
+    /// nv × 3: the transposed contact Jacobian (each column one row of `J`, contiguous).
+    pub jacobian_t: MatrixXx3<f64>,
     /// nv × 3: `A⁻¹ Jᵀ`.
     pub response: MatrixXx3<f64>,
 }
@@ -45,24 +45,36 @@ pub(crate) struct ContactBlock {
     pub friction: FrictionCoefficients,
 }
 
-/// `∂ v_world(point) / ∂ v` of a point moving with `body` of articulation `a`, 3 × nv.
-fn point_velocity_jacobian(model: &Model, state: &State, poses: &Poses, a: usize, body: usize, point: &Vector3<f64>) -> Matrix3xX<f64> {
+/// A body's velocity map and its response, shared by every contact on that body this step:
+/// `J6` (6 × nv) gives the world velocity `(v_origin; ω)` of the body frame's origin, and
+/// `R6 = A⁻¹ J6ᵀ`. A contact at `p` then has `J = X J6` and `A⁻¹ Jᵀ = R6 Xᵀ` with the 3 × 6
+/// `X = Fᵀ [I  −[p − o]×]`: one factor solve per body, not per contact.
+struct BodyMap {
+    key: (usize, usize),
+    origin: Vector3<f64>,
+    j6: Matrix6xX<f64>,
+    r6: MatrixXx6<f64>,
+}
+
+fn body_map(model: &Model, state: &State, poses: &Poses, systems: &[VelocitySystem], a: usize, body: usize) -> BodyMap {
     let art = &model.articulations[a];
     let st = &state.articulations[a];
     let kin = &poses.kinematics[a];
     let nb = art.base.dof();
     let r0 = st.base_pose.rotation;
-    let p_root = st.base_pose.inverse().transform_point(point);
-    let p_body = kin.poses[body].inverse().transform_point(&p_root);
-    let joints = point_jacobian(&art.body, kin, body, &p_body);
-    let mut jac = Matrix3xX::zeros(art.nv());
+    let origin_root = kin.poses[body].translation;
+    let joints = point_jacobian(&art.body, kin, body, &Vector3::zeros());
+    let mut j6 = Matrix6xX::zeros(art.nv());
     if art.base == Base::Free {
-        jac.fixed_view_mut::<3, 3>(0, 0).copy_from(&r0);
-        jac.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r0 * skew(&p_root)));
+        j6.fixed_view_mut::<3, 3>(0, 0).copy_from(&r0);
+        j6.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r0 * skew(&origin_root)));
+        j6.fixed_view_mut::<3, 3>(3, 3).copy_from(&r0);
     }
-    let lin = r0 * joints.rows(0, 3);
-    jac.view_mut((0, nb), (3, art.body.dof())).copy_from(&lin);
-    jac
+    let dof = art.body.dof();
+    j6.view_mut((0, nb), (3, dof)).copy_from(&(r0 * joints.rows(0, 3)));
+    j6.view_mut((3, nb), (3, dof)).copy_from(&(r0 * joints.rows(3, 3)));
+    let r6 = systems[a].factor.solve(&j6.transpose());
+    BodyMap { key: (a, body), origin: poses.world[a][body].translation, j6, r6 }
 }
 
 /// Columns: normal, first tangent, second tangent (world frame).
@@ -74,6 +86,7 @@ fn frame(c: &ContactPoint) -> Matrix3<f64> {
 pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[VelocitySystem], contacts: &[ContactPoint]) -> Vec<ContactBlock> {
     let h = model.options.timestep;
     let beta = model.options.contact.penetration_correction;
+    let mut maps: Vec<BodyMap> = Vec::new();
     let mut blocks = Vec::with_capacity(contacts.len());
     for c in contacts {
         let f = frame(c);
@@ -82,13 +95,23 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
             if model.articulations[side.0].nv() == 0 {
                 continue;
             }
-            let jacobian = f.transpose() * point_velocity_jacobian(model, state, poses, side.0, side.1, point) * sign;
-            let response = systems[side.0].factor.solve(&jacobian.transpose());
-            parts.push(ContactPart { articulation: side.0, jacobian, response });
+            let m = match maps.iter().position(|m| m.key == side) {
+                Some(i) => &maps[i],
+                None => {
+                    maps.push(body_map(model, state, poses, systems, side.0, side.1));
+                    maps.last().expect("just pushed")
+                }
+            };
+            let mut x = Matrix3x6::zeros();
+            x.fixed_view_mut::<3, 3>(0, 0).copy_from(&(f.transpose() * sign));
+            x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-f.transpose() * skew(&(point - m.origin)) * sign));
+            let jacobian_t = m.j6.transpose() * x.transpose();
+            let response = &m.r6 * x.transpose();
+            parts.push(ContactPart { articulation: side.0, jacobian_t, response });
         }
         let mut w = Matrix3::zeros();
         for p in &parts {
-            w += &p.jacobian * &p.response;
+            w += p.jacobian_t.transpose() * &p.response;
         }
         let mut offset = Vector3::zeros();
         let mut pad_self = Matrix3::zeros();

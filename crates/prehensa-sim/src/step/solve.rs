@@ -10,13 +10,16 @@ use super::coulomb::{residual, solve_local, ContactStatus};
 use super::report::SolverReport;
 use super::VelocitySystem;
 
+/// Sweeps between residual measurements.
+const RESIDUAL_EVERY: usize = 4;
+
 /// Relative velocity of a contact now (contact frame), bound not subtracted.
 fn contact_velocity(block: &ContactBlock, impulse: &Vector3<f64>, systems: &[VelocitySystem]) -> Vector3<f64> {
     let mut u = block.offset + block.pad_velocity + block.pad_self * impulse;
     for p in &block.parts {
         let v = &systems[p.articulation].velocity;
         for r in 0..3 {
-            u[r] += p.jacobian.row(r).iter().zip(v.iter()).map(|(j, x)| j * x).sum::<f64>();
+            u[r] += p.jacobian_t.column(r).dot(v);
         }
     }
     u
@@ -49,7 +52,7 @@ pub(crate) fn warm_start(blocks: &mut [ContactBlock], impulse: &[Vector3<f64>], 
 /// constrained.
 pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], max_sweeps: usize, tolerance: f64) -> SolverReport {
     let mut report = SolverReport::default();
-    for _ in 0..max_sweeps {
+    for sweep in 0..max_sweeps {
         report.sweeps += 1;
         for i in 0..blocks.len() {
             let u = contact_velocity(&blocks[i], &impulse[i], systems);
@@ -66,10 +69,13 @@ pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], s
         for row in rows.iter_mut() {
             row.relax(systems);
         }
-        report.residual = measure(blocks, impulse, status, rows, systems);
-        if report.residual <= tolerance {
-            report.converged = true;
-            break;
+        // The residual costs about half a sweep: measured on every fourth sweep and at the cap.
+        if sweep % RESIDUAL_EVERY == RESIDUAL_EVERY - 1 || sweep + 1 == max_sweeps || sweep == 0 {
+            report.residual = measure(blocks, impulse, status, rows, systems);
+            if report.residual <= tolerance {
+                report.converged = true;
+                break;
+            }
         }
     }
     report
