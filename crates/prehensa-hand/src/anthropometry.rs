@@ -82,13 +82,15 @@ const PALM_PAD_FRACTIONS: [([f64; 3], [f64; 3]); 3] = [
     ([0.36, 0.02, -0.5], [0.10, 0.42, 0.30]),
 ];
 
-/// Default pads: human tissue, 6 cells across an ellipsoid, 2 through a shell, 0.5 mm attachment.
+/// Default pads: human tissue, 4 cells across an ellipsoid, 1 through a shell, 0.5 mm attachment —
+/// the real-time meshing (4 320 tetrahedra for the whole hand; the pulp's force at 2.5 mm is
+/// within 2 % of the finer meshes', see `docs/pads.md`); finer meshes by raising both.
 pub fn default_pads(palm: &PalmSpec) -> PadsSpec {
     let dims = Vector3::new(palm.length, palm.width, palm.thickness);
     PadsSpec {
         material: PadMaterial::Human,
-        resolution: 6,
-        shell_resolution: 2,
+        resolution: 4,
+        shell_resolution: 1,
         attach_distance: 5e-4,
         palm: PALM_PAD_FRACTIONS.map(|(c, a)| PalmPadSpec { centre: Vector3::from(c).component_mul(&dims), semi_axes: Vector3::from(a).component_mul(&dims) }),
     }

@@ -9,7 +9,11 @@ use prehensa_sim::{Pose, Shape};
 
 #[test]
 fn hand_contacts_match_brute_force() {
-    let hand = Hand::default_hand(Side::Right);
+    // The study meshing (finer than the real-time default), so that reduction has work to do.
+    let mut spec = Hand::default_hand(Side::Right).spec().clone();
+    spec.pads.resolution = 6;
+    spec.pads.shell_resolution = 2;
+    let hand = Hand::from_spec(spec, Side::Right);
     let mut collider = HandCollider::new(&hand).unwrap();
     let plate = WorldShape { body: 9, shape: Shape::Box { half_extents: Vector3::new(0.3, 0.3, 0.005) }, pose: Pose::from_translation(Vector3::new(0.0, 0.0, -0.005)) };
     let bar = WorldShape { body: 4, shape: Shape::Cylinder { radius: 0.015, half_length: 0.2 }, pose: Pose::from_xyz_rpy(Vector3::new(0.08, 0.0, 0.03), Vector3::new(0.0, 0.0, 1.5)) };

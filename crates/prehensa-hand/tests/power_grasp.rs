@@ -1,18 +1,20 @@
-//! The power grasp: the padded hand closes on a 0.3 kg cylinder, lifts it, holds it, releases it.
+//! The power grasp: the padded hand closes on a 0.3 kg cylinder, lifts it, holds it for 10 s,
+//! releases it (the contact issue's "must show": penetration ≤ 0.5 mm, drift ≤ 1 mm, no force
+//! jitter beyond the solver tolerance, dropped on release).
 
 use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_hand::{Hand, Side};
 
 #[test]
 fn the_padded_hand_holds_a_cylinder_and_drops_it_when_it_opens() {
-    let mut spec = Hand::default_hand(Side::Right).spec().clone();
-    if let Ok(r) = std::env::var("PAD_RES") { spec.pads.resolution = r.parse().unwrap(); spec.pads.shell_resolution = 1; }
-    let hand = Hand::from_spec(spec, Side::Right);
-    let r = PowerGrasp { duration: 2.0, ..Default::default() }.run(&hand).unwrap();
+    let hand = Hand::default_hand(Side::Right);
+    let r = PowerGrasp::default().run(&hand).unwrap();
     eprintln!("{r:?}");
     assert!(r.held, "{r:?}");
     assert!(r.drift < 1e-3, "drift {} m", r.drift);
     assert!(r.max_penetration < 5e-4, "penetration {} m", r.max_penetration);
     assert!(r.dropped, "{r:?}");
     assert_eq!(r.unconverged_steps, 0);
+    assert!(r.force_jitter < 1e-3 * r.grip_force, "grip force {} N varies by {} N", r.grip_force, r.force_jitter);
+    assert!(r.mean_contacts > 20.0);
 }

@@ -143,14 +143,7 @@ impl PowerGrasp {
         for k in 0..steps(0.8) {
             let s = (k as f64 * h / 0.6).min(1.0);
             sim.set_hand_target("hand", None, None, Some(&mix(&rest, &posture, s)), None)?;
-            let r = sim.step();
-            if std::env::var("GRASP_DEBUG").is_ok() && k % 50 == 0 {
-                let (c, _) = sim.body_state("cylinder")?;
-                let pressing: Vec<_> = r.contacts.iter().filter(|c| c.force > 0.0).collect();
-                let worst = r.contacts.iter().map(|c| -c.gap).fold(0.0, f64::max);
-                if k == 0 { for c in &r.contacts { let m = sim.model(); eprintln!("  {} / {} pad {:?} gap {:.2e} F {:.2}", m.articulations[c.a.0].body.bodies()[c.a.1].name, m.articulations[c.b.0].body.bodies()[c.b.1].name, c.pad.map(|p| m.pads[p.0].name.clone()), c.gap, c.force); } }
-                eprintln!("close {k}: cyl {:?} contacts {} pressing {} pen {worst:.2e} F {:.2} sweeps {} res {:.1e} fb {:?}", c.translation.as_slice(), r.contacts.len(), pressing.len(), pressing.iter().map(|c| c.force).sum::<f64>(), r.solver.sweeps, r.solver.residual, r.fallbacks);
-            }
+            sim.step();
         }
         // Lift (0.5 s, then 0.3 s to settle).
         for k in 0..steps(0.8) {
@@ -178,9 +171,6 @@ impl PowerGrasp {
         for k in 0..hold {
             let report = sim.step();
             times.push(report.stages.iter().map(|(_, t)| t).sum::<f64>());
-            if std::env::var("GRASP_DEBUG").is_ok() && k % 200 == 0 {
-                eprintln!("hold {k}: contacts {} sweeps {} res {:.1e} stages {:?}", report.contacts.len(), report.solver.sweeps, report.solver.residual, report.stages.iter().map(|(n, t)| format!("{n} {:.2}ms", t * 1e3)).collect::<Vec<_>>());
-            }
             drift = drift.max((in_palm(&sim) - start).norm());
             let pressing = report.contacts.iter().filter(|c| c.status != ContactStatus::Open);
             let mut n = 0;
