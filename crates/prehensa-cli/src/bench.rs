@@ -1,8 +1,11 @@
-//! `prehensa bench`: benchmark scenes, reported as medians. Today: `tracking`, the palm and
-//! fingers following a fast recorded-style motion (720°/s, 2 m/s) at 1 ms and 3 ms steps.
+//! `prehensa bench`: benchmark scenes, reported as medians: the stepped scenes of
+//! `prehensa_hand::benchmarks` (`hand-free`, `grasp-rigid`, `grasp-soft`, `sphere-plane`),
+//! `tracking` (palm and fingers following a fast recorded-style motion at 1 ms and 3 ms steps),
+//! `fem` and `collision`.
 
 use anyhow::{bail, Result};
 use clap::Args;
+use prehensa_hand::benchmarks::{run_scene, SceneBench, SCENES};
 use prehensa_hand::tracking::track_fast_motion;
 
 use crate::hand_args::HandArgs;
@@ -10,9 +13,12 @@ use crate::hand_args::HandArgs;
 /// Arguments of `prehensa bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scenes to run (available: tracking, fem, collision).
-    #[arg(default_values_t = vec!["tracking".to_string()])]
+    /// Scenes to run (available: hand-free, grasp-rigid, grasp-soft, sphere-plane, tracking, fem, collision).
+    #[arg(default_values_t = vec!["hand-free".to_string(), "grasp-rigid".to_string(), "grasp-soft".to_string()])]
     scenes: Vec<String>,
+    /// Timed steps per stepped scene (after a warm-up of a tenth of it).
+    #[arg(long, default_value_t = 2000)]
+    steps: usize,
     /// Simulated seconds per tracking run.
     #[arg(long, default_value_t = 3.0)]
     duration: f64,
@@ -31,8 +37,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut collision_runs = Vec::new();
     let mut hand_press: Option<HandPressBench> = None;
     let mut hand_press_self: Option<HandPressBench> = None;
+    let mut stepped: Vec<SceneBench> = Vec::new();
     for scene in &args.scenes {
         match scene.as_str() {
+            name if SCENES.contains(&name) => stepped.extend(run_scene(name, &hand, args.steps).map_err(anyhow::Error::msg)?),
             "tracking" => {
                 for timestep in [1e-3, 3e-3] {
                     for (k, b, label) in [(1.0, 1.0, "Table III.4"), (100.0, 100.0, "gains ×100"), (100.0, 10.0, "stiffness ×100, ξ = 1")] {
@@ -49,11 +57,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 hand_press = Some(hand_press_bench(&hand, false)?);
                 hand_press_self = Some(hand_press_bench(&hand, true)?);
             }
-            other => bail!("unknown bench scene '{other}' (available: tracking, fem, collision)"),
+            other => bail!("unknown bench scene '{other}' (available: {}, tracking, fem, collision)", SCENES.join(", ")),
         }
     }
     if args.json {
-        let mut list: Vec<_> = runs
+        let mut list: Vec<_> = stepped.iter().map(scene_json).collect();
+        list.extend(runs
             .iter()
             .map(|(label, s)| {
                 serde_json::json!({
@@ -64,8 +73,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     "rms_joint_rad": s.rms_joint, "max_speed": s.max_speed, "fallbacks": s.fallbacks,
                     "median_step_s": s.median_step_s,
                 })
-            })
-            .collect();
+            }));
         list.extend(fem_runs.iter().map(|f: &FemBench| serde_json::json!({
             "name": format!("fem/{}", f.mesh), "elements": f.tets, "nodes": f.nodes, "surface_nodes": f.surface_nodes,
             "assemble_s": f.assemble_s, "factor_solve_s": f.solve_s, "compliance_s": f.compliance_s, "apply_compliance_s": f.apply_s,
@@ -82,6 +90,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
         }
         println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "scenes": list, "cases": cases }))?);
         return Ok(());
+    }
+    if !stepped.is_empty() {
+        println!("stepped scenes, one thread, medians over {} steps after a warm-up:", args.steps);
+        println!("{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>7} {:>9} {:>7}  stages (median µs)", "scene", "median µs", "p99 µs", "steps/s", "contacts", "pressing", "sweeps", "residual", "tets");
+        for b in &stepped {
+            let stages: Vec<String> = b.stages.iter().filter(|(_, t)| *t >= 5e-7).map(|(n, t)| format!("{n} {:.0}", t * 1e6)).collect();
+            println!("{:<22} {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>8.1} {:>7.0} {:>9.1e} {:>7}  {}{}", b.name, b.median_step_s * 1e6, b.p99_step_s * 1e6, 1.0 / b.median_step_s, b.contacts, b.pressing, b.iterations, b.residual, b.pad_tets, stages.join(", "),
+                if b.unconverged > 0 { format!("  ({} unconverged)", b.unconverged) } else { String::new() });
+        }
     }
     for (label, h) in [("pads against the world", &hand_press), ("pads against the world and each other", &hand_press_self)] {
         let Some(h) = h else { continue };
@@ -117,6 +134,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     println!("errors are against the measured (120 Hz, held) target; ×100 on k and b keeps k/b, hence the overdamped lag");
     Ok(())
+}
+
+fn scene_json(b: &SceneBench) -> serde_json::Value {
+    let stages: serde_json::Map<String, serde_json::Value> = b.stages.iter().map(|(n, t)| (n.clone(), serde_json::json!(t))).collect();
+    serde_json::json!({
+        "name": b.name, "steps": b.steps, "median_step_s": b.median_step_s, "p99_step_s": b.p99_step_s,
+        "steps_per_second": 1.0 / b.median_step_s, "contacts": b.contacts, "pressing_contacts": b.pressing,
+        "iterations": b.iterations, "residual": b.residual, "unconverged_steps": b.unconverged, "stages": stages, "pad_tets": b.pad_tets,
+    })
 }
 
 /// Timings of the finite-element pieces on one mesh.

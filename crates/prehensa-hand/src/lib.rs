@@ -4,6 +4,7 @@
 pub mod anatomy;
 pub mod anthropometry;
 pub mod collider;
+pub mod benchmarks;
 pub mod build;
 pub mod controllers;
 pub mod experiments;

@@ -66,6 +66,13 @@ pub struct PowerGraspResult {
     pub grip_force: f64,
 }
 
+/// How high the hand lifts the cylinder, m.
+const LIFT: f64 = 0.05;
+
+fn mix(a: &[f64], b: &[f64], s: f64) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
+}
+
 /// The thumb held extended and abducted, out of the cylinder's way (it lies beyond its end).
 const THUMB_OPEN_DEG: [f64; 4] = [0.0, -25.0, 10.0, 0.0];
 
@@ -127,8 +134,9 @@ impl PowerGrasp {
         scene
     }
 
-    /// Runs the four phases.
-    pub fn run(&self, hand: &Hand) -> Result<PowerGraspResult, SimulationError> {
+    /// The simulation after the close and lift phases: the cylinder in the hand, ready to hold
+    /// (the benchmark scenes `grasp-soft` and `grasp-rigid` start here).
+    pub fn grasped(&self, hand: &Hand) -> Result<(Scene, Simulation), SimulationError> {
         let scene = self.scene(hand);
         let mut sim = Simulation::new(&scene)?;
         let h = self.timestep;
@@ -137,8 +145,6 @@ impl PowerGrasp {
         let rest = open_posture(hand);
         sim.place_hand("hand", &rest)?;
         let palm0 = scene.hands[0].palm_pose;
-        let lift = 0.05;
-        let mix = |a: &[f64], b: &[f64], s: f64| a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect::<Vec<f64>>();
         // Close (0.6 s, then 0.2 s to settle).
         for k in 0..steps(0.8) {
             let s = (k as f64 * h / 0.6).min(1.0);
@@ -149,10 +155,20 @@ impl PowerGrasp {
         for k in 0..steps(0.8) {
             let s = (k as f64 * h / 0.5).min(1.0);
             let s = s * s * (3.0 - 2.0 * s);
-            let pose = Pose::new(palm0.rotation, palm0.translation + Vector3::new(0.0, 0.0, lift * s));
+            let pose = Pose::new(palm0.rotation, palm0.translation + Vector3::new(0.0, 0.0, LIFT * s));
             sim.set_hand_target("hand", Some(pose), None, None, None)?;
             sim.step();
         }
+        Ok((scene, sim))
+    }
+
+    /// Runs the four phases.
+    pub fn run(&self, hand: &Hand) -> Result<PowerGraspResult, SimulationError> {
+        let (scene, mut sim) = self.grasped(hand)?;
+        let h = self.timestep;
+        let steps = |t: f64| (t / h).round() as usize;
+        let posture = grasp_posture(hand);
+        let rest = open_posture(hand);
         // Hold.
         let in_palm = |sim: &Simulation| -> Vector3<f64> {
             let palm = sim.hand_state("hand").expect("the hand exists").palm_pose;
@@ -160,7 +176,7 @@ impl PowerGrasp {
             palm.inverse().transform_point(&cyl.translation)
         };
         let start = in_palm(&sim);
-        let lifted = sim.body_state("cylinder")?.0.translation[2] > scene.bodies[0].pose.translation[2] + 0.5 * lift;
+        let lifted = sim.body_state("cylinder")?.0.translation[2] > scene.bodies[0].pose.translation[2] + 0.5 * LIFT;
         let mut drift: f64 = 0.0;
         let mut max_penetration: f64 = 0.0;
         let mut contacts = 0usize;
@@ -207,7 +223,7 @@ impl PowerGrasp {
             max_penetration,
             mean_contacts: contacts as f64 / hold.max(1) as f64,
             drop,
-            dropped: drop > 0.5 * lift,
+            dropped: drop > 0.5 * LIFT,
             unconverged_steps,
             median_step_s: times.get(times.len() / 2).copied().unwrap_or(0.0),
             force_jitter: if forces.is_empty() { 0.0 } else { force_jitter },
