@@ -77,3 +77,12 @@ def test_step_report_carries_friction_and_solver_outcome() -> None:
     sim = prehensa.Simulation(scene)
     report = sim.step(10)
     assert report.solver_converged and report.solver_residual >= 0.0 and report.solver_sweeps >= 1
+
+
+def test_power_grasp_holds_and_releases() -> None:
+    r = experiments.power_grasp(mass=0.3, duration=1.0)
+    assert r["held"] and r["dropped"]
+    assert r["drift"] < 1e-3 and r["max_penetration"] < 5e-4
+    assert r["mean_contacts"] > 20 and r["unconverged_steps"] == 0
+    print(f"\npower grasp 1 s: drift {r['drift']:.2e} m, penetration {r['max_penetration']:.2e} m, "
+          f"{r['mean_contacts']:.0f} contacts, grip {r['grip_force']:.1f} N, median step {r['median_step_s'] * 1e6:.0f} µs")

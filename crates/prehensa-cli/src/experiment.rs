@@ -1,5 +1,5 @@
 //! `prehensa experiment`: virtual experiments with JSON out (`indent`, `sphere-on-plane`,
-//! `pad-compression`, `incline`, `pinch`).
+//! `pad-compression`, `incline`, `pinch`, `power-grasp`).
 
 use std::path::PathBuf;
 
@@ -12,6 +12,7 @@ use prehensa_sim::fem::{Formulation, Material, TetMesh};
 use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
 use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_hand::experiments::power_grasp::PowerGrasp;
 
 /// Arguments of `prehensa experiment`.
 #[derive(Args, Debug)]
@@ -97,6 +98,26 @@ enum Which {
         /// Simulated time after release, s.
         #[arg(long, default_value_t = 2.0)]
         duration: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        hand: crate::hand_args::HandArgs,
+    },
+    /// The padded hand closing on a cylinder, lifting it, holding it, then opening.
+    PowerGrasp {
+        /// Cylinder mass, kg.
+        #[arg(long, default_value_t = 0.3)]
+        mass: f64,
+        /// Friction skin–cylinder (static; default: the bundled skin–steel 0.6 / 0.5).
+        #[arg(long)]
+        mu: Option<f64>,
+        /// Holding time, s.
+        #[arg(long, default_value_t = 10.0)]
+        duration: f64,
+        /// Bone capsules only, no pads.
+        #[arg(long)]
+        rigid: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -236,6 +257,28 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             } else {
                 println!("pinch μ = {mu} (threshold m g / 2F = {:.4}): {}", r.threshold_mu, if r.held { "held" } else { "slipped" });
                 println!("  slip {:.4} m, final speed {:.2e} m/s, {:.1} contacts on average", r.slip, r.final_speed, r.mean_contacts);
+            }
+            Ok(())
+        }
+        Which::PowerGrasp { mass, mu, duration, rigid, json, hand } => {
+            let hand = hand.build()?;
+            if !(mass > 0.0 && duration > 0.0) || mu.is_some_and(|m| !(m >= 0.0)) {
+                bail!("--mass and --duration must be positive, --mu ≥ 0");
+            }
+            let r = PowerGrasp { mass, mu: mu.map(|m| (m, m)), duration, pads: !rigid, ..Default::default() }.run(&hand)?;
+            let out = serde_json::json!({
+                "experiment": "power-grasp", "mass_kg": mass, "duration_s": duration, "pads": !rigid,
+                "held": r.held, "drift": r.drift, "max_penetration": r.max_penetration, "mean_contacts": r.mean_contacts,
+                "dropped": r.dropped, "drop": r.drop, "unconverged_steps": r.unconverged_steps,
+                "median_step_s": r.median_step_s, "grip_force_n": r.grip_force, "force_jitter_n": r.force_jitter,
+            });
+            if json {
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                println!("power grasp of a {mass} kg cylinder, {duration} s hold: {}", if r.held { "held" } else { "not held" });
+                println!("  drift {:.3e} m, max penetration {:.3e} m, {:.1} pressing contacts, grip {:.2} N (±{:.1e}), {} unconverged steps, median step {:.0} µs",
+                    r.drift, r.max_penetration, r.mean_contacts, r.grip_force, r.force_jitter, r.unconverged_steps, r.median_step_s * 1e6);
+                println!("  on opening: {}", if r.dropped { "released" } else { "still held" });
             }
             Ok(())
         }

@@ -22,6 +22,7 @@ use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::{load_mesh, write_medit};
 use prehensa_sim::fem::{solve_static, Formulation, Material, SurfaceCompliance, TetMesh};
 use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
 use prehensa_sim::step::ContactStatus;
@@ -903,6 +904,38 @@ fn pinch<'py>(py: Python<'py>, mu: f64, grip_force: f64, mass: f64, duration: f6
     Ok(out)
 }
 
+/// The padded hand (`hand`, default right) closes on a cylinder of `mass` kg, lifts it, holds it
+/// `duration` s and opens: dict with held, drift (m), max_penetration (m), mean_contacts,
+/// dropped, drop (m), unconverged_steps, median_step_s, grip_force (N), force_jitter (N).
+#[pyfunction]
+#[pyo3(signature = (mass = 0.3, mu = None, duration = 10.0, hand = None, pads = true))]
+fn power_grasp<'py>(py: Python<'py>, mass: f64, mu: Option<f64>, duration: f64, hand: Option<&PyHand>, pads: bool) -> PyResult<Bound<'py, PyDict>> {
+    if !(mass > 0.0 && duration > 0.0) || mu.is_some_and(|m| !(m >= 0.0)) {
+        return Err(value_error("mass and duration must be positive, mu ≥ 0"));
+    }
+    let default;
+    let hand = match hand {
+        Some(h) => &h.hand,
+        None => {
+            default = Hand::default_hand(Side::Right);
+            &default
+        }
+    };
+    let r = PowerGrasp { mass, mu: mu.map(|m| (m, m)), duration, pads, ..Default::default() }.run(hand).map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("held", r.held)?;
+    out.set_item("drift", r.drift)?;
+    out.set_item("max_penetration", r.max_penetration)?;
+    out.set_item("mean_contacts", r.mean_contacts)?;
+    out.set_item("dropped", r.dropped)?;
+    out.set_item("drop", r.drop)?;
+    out.set_item("unconverged_steps", r.unconverged_steps)?;
+    out.set_item("median_step_s", r.median_step_s)?;
+    out.set_item("grip_force", r.grip_force)?;
+    out.set_item("force_jitter", r.force_jitter)?;
+    Ok(out)
+}
+
 /// Native core of the `prehensa` package.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -918,5 +951,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pad_compression, m)?)?;
     m.add_function(wrap_pyfunction!(incline, m)?)?;
     m.add_function(wrap_pyfunction!(pinch, m)?)?;
+    m.add_function(wrap_pyfunction!(power_grasp, m)?)?;
     Ok(())
 }

@@ -7,6 +7,7 @@
 - ``pad_compression``: a rigid flat plate pressed onto one of a hand's pads.
 - ``incline``: a block on a tilted plane (friction angle, sliding acceleration).
 - ``pinch``: two fingertip pulps squeezing an upright cylinder (threshold ``μ = m g / 2F``).
+- ``power_grasp``: the padded hand closing on a cylinder, lifting, holding and releasing it.
 """
 
 from __future__ import annotations
@@ -56,3 +57,12 @@ def pinch(mu: float, grip_force: float, mass: float, duration: float = 2.0, hand
     relative to the fingers), ``final_speed`` (m/s), ``threshold_mu`` (``m g / 2F``),
     ``mean_contacts``, ``time`` and ``slip_history`` arrays."""
     return _native.pinch(mu, grip_force, mass, duration, hand)
+
+
+def power_grasp(mass: float = 0.3, mu: Optional[float] = None, duration: float = 10.0, hand=None,
+                pads: bool = True) -> dict:
+    """The padded hand (default right) closes on a cylinder of ``mass`` kg (friction ``mu``,
+    default the bundled skin–steel values), lifts it 5 cm, holds it ``duration`` s and opens:
+    ``held``, ``drift`` (m, in the palm frame), ``max_penetration`` (m), ``mean_contacts``,
+    ``dropped``, ``grip_force`` (N), ``force_jitter`` (N), ``median_step_s``."""
+    return _native.power_grasp(mass, mu, duration, hand, pads)

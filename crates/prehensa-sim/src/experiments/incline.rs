@@ -135,6 +135,13 @@ mod tests {
             assert!(rel < 1e-6, "{angle}°: a = {} vs {} (rel {rel:e})", r.acceleration, r.expected_acceleration);
             assert!(r.max_penetration < 1e-8, "penetration {}", r.max_penetration);
         }
+        // Static above dynamic: tan 30° = 0.577 sticks under μs = 0.6 and, with μs = 0.55,
+        // slides at the dynamic coefficient's acceleration.
+        let stick_slip = |mu_s: f64| Incline { angle: 30f64.to_radians(), friction: FrictionCoefficients { static_mu: mu_s, dynamic_mu: 0.5 }, mass: 1.0, duration: 1.0, timestep: 1e-3 }.run().unwrap();
+        assert!(!stick_slip(0.6).sliding);
+        let r = stick_slip(0.55);
+        let expected = 9.81 * (0.5 - 0.5 * 30f64.to_radians().cos());
+        assert!(r.sliding && (r.acceleration - expected).abs() < 1e-3 * expected, "{} vs {expected}", r.acceleration);
         // Frictionless: g sin θ.
         let r = run(30.0, 0.0);
         assert!((r.acceleration - 9.81 * 0.5).abs() < 1e-9, "{}", r.acceleration);

@@ -45,6 +45,9 @@ pub(crate) struct ContactBlock {
     pub friction: FrictionCoefficients,
 }
 
+/// Below this tangential speed at the start of a step a contact counts as sticking, m/s.
+const STICK_SPEED: f64 = 1e-5;
+
 /// A body's velocity map and its response, shared by every contact on that body this step:
 /// `J6` (6 × nv) gives the world velocity `(v_origin; ω)` of the body frame's origin, and
 /// `R6 = A⁻¹ J6ᵀ`. A contact at `p` then has `J = X J6` and `A⁻¹ Jᵀ = R6 Xᵀ` with the 3 × 6
@@ -128,7 +131,17 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
             }
         }
         let bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
-        blocks.push(ContactBlock { parts, w, offset, bound, couplings: Vec::new(), pad_velocity: Vector3::zeros(), pad_self, friction: c.friction });
+        // Stick–slip (annex A.2): a contact at rest at the start of the step obeys Coulomb with
+        // the static coefficient for the whole step, a sliding one with the dynamic coefficient.
+        // One coefficient per contact and step keeps the step's problem a single Coulomb law
+        // (deciding per Gauss–Seidel visit would let a sticking assembly slip at μ_d).
+        let mut sliding_speed = Vector3::zeros();
+        for p in &parts {
+            sliding_speed += p.jacobian_t.transpose() * &state.articulations[p.articulation].v;
+        }
+        let at_rest = sliding_speed[1].hypot(sliding_speed[2]) < STICK_SPEED;
+        let friction = FrictionCoefficients::same(if at_rest { c.friction.static_mu } else { c.friction.dynamic_mu });
+        blocks.push(ContactBlock { parts, w, offset, bound, couplings: Vec::new(), pad_velocity: Vector3::zeros(), pad_self, friction });
     }
     couple_pad_contacts(model, poses, contacts, &mut blocks);
     blocks

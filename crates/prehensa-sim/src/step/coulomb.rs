@@ -4,10 +4,11 @@
 //! `u_n P_n = 0`, velocities shifted by the normal bound) and Coulomb's law with the exact cone
 //! (`‖P_t‖ ≤ μ P_n`, sliding opposes the sliding velocity) — thesis Eq. IV-105, IV-126–128.
 //!
-//! Sticking is tried first with the static coefficient (a 3 × 3 solve); when its impulse leaves
-//! the cone, the contact slides with the dynamic coefficient: `P_t = −μ P_n s` with `s` the unit
-//! sliding direction, found by a fixed point on `s` (exact in one step when `W`'s tangential
-//! block is isotropic and uncoupled from the normal, as for a point on a free body's centre line).
+//! Sticking is tried first (a 3 × 3 solve, inside the `static_mu` cone); when its impulse leaves
+//! the cone, the contact slides with `dynamic_mu`: `P_t = −μ P_n s` with `s` the unit sliding
+//! direction, found by a fixed point on `s` (exact in one step when `W`'s tangential block is
+//! isotropic and uncoupled from the normal), else by a bracketed search over its angle. The step
+//! passes one coefficient per contact (static when it starts at rest, dynamic when sliding).
 
 use nalgebra::{Matrix2, Vector2, Vector3};
 
