@@ -96,15 +96,18 @@ impl Incline {
             max_penetration = max_penetration.max(-(p.dot(&normal) - half[2]));
         }
         let displacement = position.last().copied().unwrap_or(0.0);
-        // Least-squares fit of v = a t to the step velocities (released at rest; semi-implicit
-        // Euler gives v_n = a n h exactly under a constant force).
-        let (mut num, mut den, mut previous) = (0.0, 0.0, 0.0);
-        for (t, x) in time.iter().zip(&position) {
-            let v = (x - previous) / self.timestep;
+        // Least-squares line v = a t + b through the step velocities: semi-implicit Euler gives
+        // v_n exactly linear in n under a constant force, and the intercept absorbs the first
+        // step (taken at the static coefficient when the block starts at rest).
+        let mut velocity = Vec::with_capacity(position.len());
+        let mut previous = 0.0;
+        for x in &position {
+            velocity.push((x - previous) / self.timestep);
             previous = *x;
-            num += t * v;
-            den += t * t;
         }
+        let n = time.len() as f64;
+        let (mt, mv) = (time.iter().sum::<f64>() / n, velocity.iter().sum::<f64>() / n);
+        let (num, den) = time.iter().zip(&velocity).fold((0.0, 0.0), |(a, b), (t, v)| (a + (t - mt) * (v - mv), b + (t - mt) * (t - mt)));
         let acceleration = if den > 0.0 { num / den } else { 0.0 };
         let slides = self.angle.tan() > self.friction.static_mu;
         let expected_acceleration = if slides { g * (self.angle.sin() - self.friction.dynamic_mu * self.angle.cos()) } else { 0.0 };
@@ -141,7 +144,7 @@ mod tests {
         assert!(!stick_slip(0.6).sliding);
         let r = stick_slip(0.55);
         let expected = 9.81 * (0.5 - 0.5 * 30f64.to_radians().cos());
-        assert!(r.sliding && (r.acceleration - expected).abs() < 1e-3 * expected, "{} vs {expected}", r.acceleration);
+        assert!(r.sliding && (r.acceleration - expected).abs() < 1e-6 * expected, "{} vs {expected}", r.acceleration);
         // Frictionless: g sin θ.
         let r = run(30.0, 0.0);
         assert!((r.acceleration - 9.81 * 0.5).abs() < 1e-9, "{}", r.acceleration);
