@@ -112,7 +112,7 @@ fn pad_tets(sim: &Simulation, hand: &Hand) -> usize {
 }
 
 /// The padded hand tracking a fast motion (palm ±5 cm at 2 Hz with ±30° rotation, fingers
-/// flexing over their range) with nothing to touch.
+/// flexing from rest to 35 % of their range) with nothing to touch.
 fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, String> {
     let mut scene = Scene::new();
     let palm0 = Pose::from_translation(Vector3::new(0.0, 0.0, 1.0));
@@ -126,8 +126,10 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
         let offset = Vector3::new(0.05 * (w * t).sin(), 0.05 * (w * t).cos(), 0.02 * (2.0 * w * t).sin());
         let pose = Pose::from_xyz_rpy(palm0.translation + offset, Vector3::new(0.5 * (w * t).sin(), 0.3 * (w * t).cos(), 0.0));
         let twist = Vector6::zeros();
-        let s = 0.5 - 0.5 * (w * t).cos();
-        let q: Vec<f64> = limits.iter().map(|(lo, hi)| lo + s * (hi - lo)).collect();
+        // From rest (abduction 0) to 35 % of each joint's way to its upper limit: tracking
+        // without the fingers or palm pads closing on each other.
+        let s = 0.175 - 0.175 * (w * t).cos();
+        let q: Vec<f64> = limits.iter().map(|(lo, hi)| { let rest = 0.0_f64.clamp(*lo, *hi); rest + s * (hi - rest) }).collect();
         sim.set_hand_target("hand", Some(pose), Some(twist), Some(&q), None).map_err(|e| e.to_string())?;
         let r = sim.step();
         if k >= warmup {

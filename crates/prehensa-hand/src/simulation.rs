@@ -360,6 +360,11 @@ impl Simulation {
         Ok(out)
     }
 
+    /// Every pad's surface displacement from rest (its body frame), metres, in model pad order.
+    pub fn pad_displacements(&self) -> Vec<&[Vector3<f64>]> {
+        self.state.pads.iter().map(|p| p.displacement.as_slice()).collect()
+    }
+
     /// Generalised velocities of every articulation (for checks and reports).
     pub fn velocities(&self) -> Vec<DVector<f64>> {
         self.state.articulations.iter().map(|a| a.v.clone()).collect()

@@ -41,6 +41,9 @@ pub fn track_fast_motion(hand: &Hand, timestep: f64, gain_scale: f64, damping_sc
     let samples = fast_motion(duration, 120.0, centre, 2.0, 4.0 * std::f64::consts::PI, &hand.joint_limits());
     let mut scene = Scene { timestep, ..Scene::new() };
     scene.add_hand("hand", hand.clone(), FingerControl::JointPd, gain_scale, damping_scale, samples[0].palm_pose);
+    // The couplings' tracking is measured on the bare hand: the motion sweeps every joint over its
+    // whole range, where the pads of neighbouring fingers would meet (`bench hand-free` keeps them).
+    scene.hands[0].pads = false;
     let mut sim = Simulation::new(&scene)?;
     let steps = (duration / timestep).round() as usize;
     let (mut sp, mut so, mut sj) = (0.0, 0.0, 0.0);

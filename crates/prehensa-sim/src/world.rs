@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::collision::narrow::PadSurface;
+use crate::collision::trimesh::{DistanceGrid, TriMesh};
 use crate::dynamics::Base;
 use crate::fem::{SurfaceCompliance, TetMesh};
 use crate::friction::FrictionTable;
@@ -73,6 +74,9 @@ impl Default for ContactOptions {
     }
 }
 
+/// Cell of a pad skin's distance grid, m.
+const SKIN_GRID_CELL: f64 = 1.5e-3;
+
 /// A deformable pad fixed on one body: its surface nodes at rest in the body frame and the
 /// condensed compliance of its free surface nodes (the deformation lives in the body frame, so
 /// body motion never strains it).
@@ -97,15 +101,24 @@ pub struct PadModel {
     /// Stiffness-proportional damping time `α`, s: the pad obeys `K (δ + α δ̇) = f` (Kelvin–Voigt;
     /// 0 is the thesis's purely quasi-static pad, which lets a body bounce and rock on it).
     pub damping_time: f64,
+    /// The skin at rest in the body frame (boundary triangles over the surface nodes, in their
+    /// order): what other pads' nodes touch.
+    pub skin: TriMesh,
+    /// Sampled distance to the skin at rest, body frame: culls far nodes before the exact search.
+    pub skin_grid: DistanceGrid,
 }
 
 impl PadModel {
     /// A pad from its mesh (in the body frame) and the mesh's surface compliance.
     pub fn new(name: &str, articulation: usize, body: usize, material: &str, mesh: &TetMesh, compliance: &SurfaceCompliance) -> PadModel {
         let surface_nodes = mesh.boundary_nodes();
-        let rest = surface_nodes.iter().map(|&v| mesh.nodes()[v]).collect();
+        let rest: Vec<Vector3<f64>> = surface_nodes.iter().map(|&v| mesh.nodes()[v]).collect();
         let free_index = surface_nodes.iter().map(|v| compliance.nodes.binary_search(v).ok()).collect();
-        PadModel { name: name.into(), articulation, body, material: material.into(), surface_nodes, rest, free_index, compliance: compliance.matrix.clone(), damping_time: 0.0 }
+        let index_of = |v: usize| surface_nodes.binary_search(&v).expect("boundary faces use boundary nodes");
+        let triangles = mesh.boundary_faces().iter().map(|f| f.map(index_of)).collect();
+        let skin = TriMesh::new(rest.clone(), triangles);
+        let skin_grid = DistanceGrid::new(&skin, SKIN_GRID_CELL, SKIN_GRID_CELL);
+        PadModel { name: name.into(), articulation, body, material: material.into(), surface_nodes, rest, free_index, compliance: compliance.matrix.clone(), damping_time: 0.0, skin, skin_grid }
     }
 
     /// The 3 × 3 compliance block between two free nodes (indices into the compliance), m/N.

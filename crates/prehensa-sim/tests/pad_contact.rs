@@ -115,3 +115,55 @@ fn a_rolling_free_ball_does_not_lose_its_pad() {
     let worst = state.pads[0].displacement.iter().map(|d| d.norm()).fold(0.0, f64::max);
     assert!(worst < 5e-3 && worst.is_finite());
 }
+
+#[test]
+fn an_elastic_ball_rests_on_an_elastic_slab() {
+    // Pad against pad: both compliances in the contact, each pad deformed by its side's force.
+    let ball_mesh = TetMesh::sphere(RADIUS, 6).unwrap();
+    let ball_fixed: Vec<usize> = (0..ball_mesh.nodes().len()).filter(|&v| ball_mesh.nodes()[v].norm() < 0.5 * RADIUS).collect();
+    let slab_mesh = TetMesh::box_mesh(Vector3::new(0.06, 0.06, 0.01), 0.005).unwrap();
+    let slab_fixed: Vec<usize> = (0..slab_mesh.nodes().len()).filter(|&v| slab_mesh.nodes()[v][2] < 1e-9).collect();
+    let material = Material { young: 1.0e5, poisson: 0.45 };
+    let ball_c = SurfaceCompliance::compute(&ball_mesh, &material, Formulation::P1, &ball_fixed).unwrap();
+    let slab_c = SurfaceCompliance::compute(&slab_mesh, &material, Formulation::P1, &slab_fixed).unwrap();
+    let base = rigid("base", None, Inertia::zero());
+    let top = rigid("top", None, Inertia::solid_sphere(0.05, RADIUS));
+    let options = StepOptions { contact: ContactOptions { max_per_pair: 10_000, max_sweeps: 500, ..Default::default() }, ..Default::default() };
+    let mut model = Model::new(
+        vec![
+            ArticulationModel { name: "base".into(), body: base, base: Base::Fixed, joint_damping: vec![] },
+            ArticulationModel { name: "top".into(), body: top, base: Base::Free, joint_damping: vec![] },
+        ],
+        options,
+    )
+    .unwrap();
+    model.friction = FrictionTable::uniform(FrictionCoefficients::same(0.5));
+    for (name, art, mesh, c) in [("slab", 0, &slab_mesh, &slab_c), ("ball", 1, &ball_mesh, &ball_c)] {
+        let mut pad = PadModel::new(name, art, 0, "skin", mesh, c);
+        pad.damping_time = 0.01;
+        model.add_pad(pad).unwrap();
+    }
+    let zmin = ball_mesh.nodes().iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+    let mut state = State::new(&model, &[Pose::identity(), Pose::from_translation(Vector3::new(0.0, 0.0, 0.01 - zmin + 1e-3))]);
+    let weight = 0.05 * 9.81;
+    let mut last = None;
+    for _ in 0..3000 {
+        let r = step(&model, &mut state, &Inputs { actuation: vec![] });
+        assert!(r.fallbacks.is_empty());
+        last = Some(r);
+    }
+    let report = last.unwrap();
+    assert!(report.solver.converged, "{:?}", report.solver);
+    // The ball is side a of the contacts its nodes make and side b of the slab's nodes.
+    let on_ball: f64 = report.contacts.iter().map(|c| if c.a.0 == 1 { c.force_vector()[2] } else { -c.force_vector()[2] }).sum();
+    assert!(((on_ball - weight) / weight).abs() < 1e-5, "{on_ball} vs {weight}");
+    assert!(report.contacts.iter().any(|c| c.other_pad.is_some() && c.force > 0.0));
+    // Both pads deform.
+    let sink = |p: usize| state.pads[p].displacement.iter().map(|d| d.norm()).fold(0.0, f64::max);
+    let (slab, ball) = (sink(0), sink(1));
+    assert!(slab > 1e-5 && ball > 1e-5, "slab {slab} ball {ball}");
+    let z = state.articulations[1].base_pose.translation[2];
+    let v = state.articulations[1].v.norm();
+    assert!(z < 0.01 - zmin && z > 0.01 - zmin - 5e-3 && v < 1e-5, "z {z}, speed {v}");
+    eprintln!("ball on slab: sank {:.3} mm, slab dented {slab:.2e} m, ball flattened {ball:.2e} m, {} contacts", (0.01 - zmin - z) * 1e3, report.contacts.len());
+}

@@ -2,3 +2,4 @@
 
 pub mod pinch;
 pub mod power_grasp;
+pub mod finger_flexion;

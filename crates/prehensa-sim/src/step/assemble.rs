@@ -118,18 +118,20 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
         }
         let mut offset = Vector3::zeros();
         let mut pad_self = Matrix3::zeros();
-        if let Some((pad, k)) = c.pad {
+        for (pad, k, sign) in c.pad_ends() {
             let pm = &model.pads[pad];
             let rotation = poses.world[pm.articulation][pm.body].rotation;
-            // The node moves by (δ⁺ − δ⁻)/h over the step; its δ⁻ part is known now.
+            // The node moves by (δ⁺ − δ⁻)/h over the step; its δ⁻ part is known now. On side b the
+            // node feels −P and counts negatively in the relative velocity: the signs cancel in
+            // the compliance term and flip the known part.
             let alpha = pm.damping_time;
-            offset = -(f.transpose() * rotation * state.pads[pad].displacement[k]) / (h + alpha);
+            offset -= (f.transpose() * rotation * state.pads[pad].displacement[k]) * (sign / (h + alpha));
             if let Some(i) = pm.free_index[k] {
                 let to_contact = f.transpose() * rotation;
-                pad_self = to_contact * pm.block(i, i) * to_contact.transpose() / (h * (h + alpha));
-                w += pad_self;
+                pad_self += to_contact * pm.block(i, i) * to_contact.transpose() / (h * (h + alpha));
             }
         }
+        w += pad_self;
         let bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
         // Stick–slip (annex A.2): a contact at rest at the start of the step obeys Coulomb with
         // the static coefficient for the whole step, a sliding one with the dynamic coefficient.
@@ -147,26 +149,27 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
     blocks
 }
 
-/// Off-diagonal pad-compliance blocks between contacts on the same pad's free nodes.
+/// Off-diagonal pad-compliance blocks between contacts on the same pad's free nodes (a pad–pad
+/// contact has an end on each pad, with the sign of its side).
 fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], blocks: &mut [ContactBlock]) {
     let h = model.options.timestep;
-    // (pad, free index, contact) for every contact on a free pad node, grouped by pad.
-    let mut on_pads: Vec<(usize, usize, usize)> = contacts
+    // (pad, free index, contact, sign) for every contact end on a free pad node, grouped by pad.
+    let mut ends: Vec<(usize, usize, usize, i8)> = contacts
         .iter()
         .enumerate()
-        .filter_map(|(i, c)| c.pad.and_then(|(p, k)| model.pads[p].free_index[k].map(|free| (p, free, i))))
+        .flat_map(|(i, c)| c.pad_ends().filter_map(move |(p, k, sign)| model.pads[p].free_index[k].map(|free| (p, free, i, sign as i8))))
         .collect();
-    on_pads.sort_unstable();
-    for group in on_pads.chunk_by(|x, y| x.0 == y.0) {
+    ends.sort_unstable();
+    for group in ends.chunk_by(|x, y| x.0 == y.0) {
         let pm = &model.pads[group[0].0];
         let scale = 1.0 / (h * (h + pm.damping_time));
         let rotation = poses.world[pm.articulation][pm.body].rotation;
-        let to_contact: Vec<Matrix3<f64>> = group.iter().map(|&(_, _, i)| frame(&contacts[i]).transpose() * rotation).collect();
-        for (x, &(_, fi, i)) in group.iter().enumerate() {
-            for (y, &(_, fj, j)) in group.iter().enumerate() {
+        let to_contact: Vec<Matrix3<f64>> = group.iter().map(|&(_, _, i, _)| frame(&contacts[i]).transpose() * rotation).collect();
+        for (x, &(_, fi, i, si)) in group.iter().enumerate() {
+            for (y, &(_, fj, j, sj)) in group.iter().enumerate() {
                 if i != j {
                     // W_ji: the velocity of contact j per unit impulse on contact i.
-                    let w_ji = to_contact[y] * pm.block(fj, fi) * to_contact[x].transpose() * scale;
+                    let w_ji = to_contact[y] * pm.block(fj, fi) * to_contact[x].transpose() * (scale * f64::from(si * sj));
                     blocks[i].couplings.push((j, w_ji));
                 }
             }

@@ -1,6 +1,8 @@
 //! Collision stage: the contacts of this step, between the rigid shapes of different
-//! articulations (parry3d manifolds) and between each pad's deformed surface nodes and the
-//! shapes of the other articulations (signed distances, thesis §IV.2), reduced per pair.
+//! articulations (parry3d manifolds), between each pad's deformed surface nodes and the shapes of
+//! the other articulations (signed distances, thesis §IV.2), reduced per pair, and between the
+//! nodes of one pad and the skin of another on a different body (the pads of a flexing finger
+//! pressing on each other, Fig. IV.104).
 
 use nalgebra::Vector3;
 
@@ -14,6 +16,13 @@ use crate::multibody::Shape;
 use crate::se3::Pose;
 use crate::world::{Model, State};
 
+impl ContactPoint {
+    /// The pad ends of the contact: (pad, surface index, +1 on side a / −1 on side b).
+    pub fn pad_ends(&self) -> impl Iterator<Item = (usize, usize, f64)> {
+        self.pad.map(|(p, k)| (p, k, 1.0)).into_iter().chain(self.other_pad.map(|(p, k)| (p, k, -1.0)))
+    }
+}
+
 /// A contact found this step, before its impulse is known.
 #[derive(Clone, Debug)]
 pub(crate) struct ContactPoint {
@@ -24,6 +33,8 @@ pub(crate) struct ContactPoint {
     pub b: (usize, usize),
     /// (pad, surface index) when side `a` is a pad node.
     pub pad: Option<(usize, usize)>,
+    /// (pad, surface index of the skin vertex nearest the contact) when side `b` is a pad's skin.
+    pub other_pad: Option<(usize, usize)>,
     /// Where the contact acts on each side, world frame, m.
     pub point_a: Vector3<f64>,
     pub point_b: Vector3<f64>,
@@ -94,7 +105,7 @@ pub(crate) fn update_pads(model: &Model, state: &mut State, poses: &Poses) {
 }
 
 /// Finds this step's contacts.
-pub(crate) fn detect(model: &Model, state: &State, shapes: &[Placed], out: &mut Vec<ContactPoint>) {
+pub(crate) fn detect(model: &Model, state: &State, poses: &Poses, shapes: &[Placed], out: &mut Vec<ContactPoint>) {
     let margin = model.options.contact.margin;
     let nv = |a: usize| model.articulations[a].nv();
     out.clear();
@@ -113,6 +124,7 @@ pub(crate) fn detect(model: &Model, state: &State, shapes: &[Placed], out: &mut 
                     a: (sa.articulation, sa.body),
                     b: (sb.articulation, sb.body),
                     pad: None,
+                    other_pad: None,
                     point_a: c.point_a,
                     point_b: c.point_b,
                     normal: c.normal,
@@ -143,6 +155,7 @@ pub(crate) fn detect(model: &Model, state: &State, shapes: &[Placed], out: &mut 
                 a: (pad.articulation, pad.body),
                 b: (s.articulation, s.body),
                 pad: Some((p, k)),
+                other_pad: None,
                 point_a: surface.positions[k],
                 point_b: c.point,
                 normal: c.normal,
@@ -150,6 +163,73 @@ pub(crate) fn detect(model: &Model, state: &State, shapes: &[Placed], out: &mut 
                 gap: c.gap,
                 friction: model.friction.get(&pad.material, s.material),
             });
+        }
+    }
+    pad_on_pad(model, state, poses, out);
+}
+
+/// Contacts of every pad's deformed nodes with the skin of every pad on another body: the node
+/// is tested against the other skin at rest in its body frame (grid cull, then the exact search),
+/// and the other pad's current deformation at the nearest skin vertex is added to the gap.
+fn pad_on_pad(model: &Model, state: &State, poses: &Poses, out: &mut Vec<ContactPoint>) {
+    let margin = model.options.contact.margin;
+    // Deep enough to still find a node that has already sunk into the other pad.
+    let depth = margin.max(0.0) + 5e-3;
+    let mut near = Vec::new();
+    for (a, pa) in model.pads.iter().enumerate() {
+        let box_a = state.pads[a].surface.bounds();
+        for (b, pb) in model.pads.iter().enumerate() {
+            // Each pair once, from the pad sampled more densely (more surface nodes) against the
+            // other's skin: both ways would make two nearly redundant sets of constraints, on which
+            // Gauss–Seidel stalls.
+            let denser = (pa.rest.len(), std::cmp::Reverse(a)) > (pb.rest.len(), std::cmp::Reverse(b));
+            if a == b || !denser || (pa.articulation == pb.articulation && pa.body == pb.body) {
+                continue;
+            }
+            let box_b = state.pads[b].surface.bounds();
+            if !box_a.inflated(margin).overlaps(&box_b) {
+                continue;
+            }
+            let pose_b = poses.world[pb.articulation][pb.body];
+            let to_b = pose_b.inverse();
+            near.clear();
+            state.pads[a].surface.nodes_in(&box_b.inflated(margin), &mut near);
+            near.sort_unstable();
+            for &k in &near {
+                // A node fixed to its bone is bone, not pad: bone against bone across a joint is
+                // the joint's business.
+                if pa.free_index[k].is_none() {
+                    continue;
+                }
+                let p = state.pads[a].surface.positions[k];
+                let local = to_b.transform_point(&p);
+                if pb.skin_grid.lower_bound(&local) > margin + depth {
+                    continue;
+                }
+                let Some((gap_rest, point, normal, triangle)) = pb.skin.signed_distance(&local, depth) else { continue };
+                // The other pad's deformation at the skin vertex nearest the contact point.
+                let tri = pb.skin.triangles()[triangle];
+                let kb = *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
+                let moved = state.pads[b].displacement[kb];
+                let gap = gap_rest - normal.dot(&moved);
+                if gap > margin {
+                    continue;
+                }
+                let normal_w = pose_b.rotation * normal;
+                out.push(ContactPoint {
+                    key: ContactKey::PadPad { pad: a as u32, node: pa.surface_nodes[k] as u32, other: b as u32, triangle: triangle as u32 },
+                    a: (pa.articulation, pa.body),
+                    b: (pb.articulation, pb.body),
+                    pad: Some((a, k)),
+                    other_pad: Some((b, kb)),
+                    point_a: p,
+                    point_b: pose_b.transform_point(&(point + moved)),
+                    normal: normal_w,
+                    tangents: tangents(&normal_w),
+                    gap,
+                    friction: model.friction.get(&pa.material, &pb.material),
+                });
+            }
         }
     }
 }

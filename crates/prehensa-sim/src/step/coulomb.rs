@@ -29,7 +29,10 @@ pub enum ContactStatus {
 const SLIP_ITERATIONS: usize = 30;
 
 /// Solves one contact; `q` already has the normal bound subtracted from its normal component.
-pub fn solve_local(w: &nalgebra::Matrix3<f64>, q: &Vector3<f64>, friction: FrictionCoefficients) -> (Vector3<f64>, ContactStatus) {
+/// `current` is the contact's impulse so far: when it slides, the solution nearest its sliding
+/// direction is taken (a strongly coupled block can slide more than one way, and jumping between
+/// them from one visit to the next stalls the Gauss–Seidel sweep).
+pub fn solve_local(w: &nalgebra::Matrix3<f64>, q: &Vector3<f64>, friction: FrictionCoefficients, current: &Vector3<f64>) -> (Vector3<f64>, ContactStatus) {
     if q[0] >= 0.0 {
         return (Vector3::zeros(), ContactStatus::Open);
     }
@@ -41,9 +44,11 @@ pub fn solve_local(w: &nalgebra::Matrix3<f64>, q: &Vector3<f64>, friction: Frict
     }
     let mu = friction.dynamic_mu;
     let slip = Slip::new(w, q, mu);
+    let hint = -tangential(current);
+    let hint = (hint.norm() > 0.0).then(|| hint.normalize());
     // Fast path: a fixed point on the sliding direction, exact in one step when the tangential
     // block is isotropic and uncoupled; else a bracketed search over the direction's angle.
-    if let Some(p) = slip.fixed_point().or_else(|| slip.angle_search()) {
+    if let Some(p) = slip.fixed_point(hint).or_else(|| slip.angle_search(hint)) {
         return (p, ContactStatus::Slip);
     }
     // No sliding solution found (degenerate blocks): the projected fixed point of the law.
@@ -95,8 +100,8 @@ impl Slip {
         Some((Vector3::new(pn, pt[0], pt[1]), u_t))
     }
 
-    fn fixed_point(&self) -> Option<Vector3<f64>> {
-        let mut s: Vector2<f64> = self.q_t + self.w_tn * (-self.q_n / self.w_nn);
+    fn fixed_point(&self, hint: Option<Vector2<f64>>) -> Option<Vector3<f64>> {
+        let mut s: Vector2<f64> = hint.unwrap_or_else(|| self.q_t + self.w_tn * (-self.q_n / self.w_nn));
         if !(s.norm() > 0.0) {
             s = Vector2::new(1.0, 0.0);
         }
@@ -124,14 +129,16 @@ impl Slip {
         Some((s[0] * u_t[1] - s[1] * u_t[0], p)).filter(|_| s.dot(&u_t) >= 0.0)
     }
 
-    fn angle_search(&self) -> Option<Vector3<f64>> {
+    /// The root of the misalignment nearest the direction `hint` (or angle 0): brackets are
+    /// examined outwards from it, alternately on each side.
+    fn angle_search(&self, hint: Option<Vector2<f64>>) -> Option<Vector3<f64>> {
         const SAMPLES: usize = 72;
         let step = std::f64::consts::TAU / SAMPLES as f64;
-        let mut prev = self.misalignment(0.0).map(|(g, _)| (0.0, g));
-        for k in 1..=SAMPLES {
-            let phi = k as f64 * step;
-            let here = self.misalignment(phi).map(|(g, _)| (phi, g));
-            if let (Some((a, ga)), Some((b, gb))) = (prev, here) {
+        let start = hint.map(|h| h[1].atan2(h[0])).unwrap_or(0.0);
+        let g = |phi: f64| self.misalignment(phi).map(|(g, _)| g);
+        for k in 0..SAMPLES / 2 {
+            for (a, b) in [(start + k as f64 * step, start + (k + 1) as f64 * step), (start - (k + 1) as f64 * step, start - k as f64 * step)] {
+                let (Some(ga), Some(gb)) = (g(a), g(b)) else { continue };
                 if ga == 0.0 {
                     return self.misalignment(a).map(|(_, p)| p);
                 }
@@ -141,7 +148,6 @@ impl Slip {
                     }
                 }
             }
-            prev = here;
         }
         None
     }
@@ -195,7 +201,7 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     fn check(w: &Matrix3<f64>, q: &Vector3<f64>, mu: f64) -> (Vector3<f64>, ContactStatus, f64) {
-        let (p, status) = solve_local(w, q, FrictionCoefficients::same(mu));
+        let (p, status) = solve_local(w, q, FrictionCoefficients::same(mu), &Vector3::zeros());
         let u = w * p + q;
         (p, status, residual(w, &p, &u, mu))
     }
@@ -220,10 +226,10 @@ mod tests {
     fn static_above_dynamic_keeps_what_sticks() {
         let w = Matrix3::identity();
         let q = Vector3::new(-1.0, 0.7, 0.0);
-        let (p, s) = solve_local(&w, &q, FrictionCoefficients { static_mu: 0.8, dynamic_mu: 0.5 });
+        let (p, s) = solve_local(&w, &q, FrictionCoefficients { static_mu: 0.8, dynamic_mu: 0.5 }, &Vector3::zeros());
         assert_eq!(s, ContactStatus::Stick);
         assert!((p[1] + 0.7).abs() < 1e-15);
-        let (p, s) = solve_local(&w, &Vector3::new(-1.0, 0.9, 0.0), FrictionCoefficients { static_mu: 0.8, dynamic_mu: 0.5 });
+        let (p, s) = solve_local(&w, &Vector3::new(-1.0, 0.9, 0.0), FrictionCoefficients { static_mu: 0.8, dynamic_mu: 0.5 }, &Vector3::zeros());
         assert_eq!(s, ContactStatus::Slip);
         assert!((p[1] + 0.5).abs() < 1e-15);
     }

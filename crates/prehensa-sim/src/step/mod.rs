@@ -89,7 +89,7 @@ pub fn step(model: &Model, state: &mut State, inputs: &Inputs) -> StepReport {
     collide::update_pads(model, state, &poses);
     let shapes = collide::placed_shapes(model, &poses);
     let mut found = Vec::new();
-    collide::detect(model, state, &shapes, &mut found);
+    collide::detect(model, state, &poses, &shapes, &mut found);
     lap(&mut report, "collision");
     let mut blocks = assemble::assemble(model, state, &poses, &systems, &found);
     // Warm start: last step's impulse of the same contact, kept inside this step's cone.
@@ -132,6 +132,7 @@ pub fn step(model: &Model, state: &mut State, inputs: &Inputs) -> StepReport {
             a: c.a,
             b: c.b,
             pad: c.pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
+            other_pad: c.other_pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
             point: 0.5 * (c.point_a + c.point_b),
             normal: c.normal,
             tangents: c.tangents,

@@ -11,15 +11,17 @@ pub(crate) fn update(model: &Model, state: &mut State, poses: &Poses, contacts: 
     let h = model.options.timestep;
     let mut loads: Vec<Vec<(usize, Vector3<f64>)>> = vec![Vec::new(); model.pads.len()];
     for (c, p) in contacts.iter().zip(impulses) {
-        let Some((pad, k)) = c.pad else { continue };
-        let Some(free) = model.pads[pad].free_index[k] else { continue };
         if *p == Vector3::zeros() {
             continue;
         }
-        let pm = &model.pads[pad];
         let world = c.normal * p[0] + c.tangents.0 * p[1] + c.tangents.1 * p[2];
-        let body = poses.world[pm.articulation][pm.body].rotation.transpose() * world;
-        loads[pad].push((free, body));
+        // Side a feels +P, side b −P.
+        for (pad, k, sign) in c.pad_ends() {
+            let pm = &model.pads[pad];
+            let Some(free) = pm.free_index[k] else { continue };
+            let body = poses.world[pm.articulation][pm.body].rotation.transpose() * world * sign;
+            loads[pad].push((free, body));
+        }
     }
     for ((pm, ps), load) in model.pads.iter().zip(state.pads.iter_mut()).zip(&loads) {
         let alpha = pm.damping_time;

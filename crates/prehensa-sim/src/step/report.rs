@@ -17,6 +17,17 @@ pub enum ContactKey {
         /// Feature ids on each.
         features: (u32, u32),
     },
+    /// A pad's surface node against another pad's skin.
+    PadPad {
+        /// The pad whose node touches.
+        pad: u32,
+        /// Its mesh node.
+        node: u32,
+        /// The pad whose skin is touched.
+        other: u32,
+        /// The skin triangle.
+        triangle: u32,
+    },
     /// A pad's surface node against a rigid shape.
     PadNode {
         /// The pad.
@@ -39,6 +50,8 @@ pub struct Contact {
     pub b: (usize, usize),
     /// (pad, mesh node) when the first side is a pad node.
     pub pad: Option<(usize, usize)>,
+    /// (pad, mesh node nearest the contact) when the second side is a pad's skin.
+    pub other_pad: Option<(usize, usize)>,
     /// Contact point, midway between the two sides, world frame, m.
     pub point: Vector3<f64>,
     /// Unit normal from `b` towards `a`, world frame.

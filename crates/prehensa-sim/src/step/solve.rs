@@ -58,7 +58,7 @@ pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], s
             let u = contact_velocity(&blocks[i], &impulse[i], systems);
             let mut q = u - blocks[i].w * impulse[i];
             q[0] -= blocks[i].bound;
-            let (p, st) = solve_local(&blocks[i].w, &q, blocks[i].friction);
+            let (p, st) = solve_local(&blocks[i].w, &q, blocks[i].friction, &impulse[i]);
             let delta = p - impulse[i];
             if delta != Vector3::zeros() {
                 apply(blocks, i, &delta, systems);
