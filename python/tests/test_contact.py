@@ -87,3 +87,31 @@ def test_power_grasp_holds_and_releases() -> None:
     assert r["mean_contacts"] > 20 and r["unconverged_steps"] == 0
     print(f"\npower grasp 1 s: drift {r['drift']:.2e} m, penetration {r['max_penetration']:.2e} m, "
           f"{r['mean_contacts']:.0f} contacts, grip {r['grip_force']:.1f} N, median step {r['median_step_s'] * 1e6:.0f} µs")
+
+
+def test_finger_flexion_presses_its_own_pads() -> None:
+    r = experiments.finger_flexion("index", duration=1.0)
+    assert r["contacts_at_rest"] == 0 and r["pad_contacts"] >= 3 and r["pad_force"] > 0.05
+    assert 1e-4 < r["max_deformation"] < 1e-2 and r["fallbacks"] == 0
+    assert np.all(np.asarray(r["angles"]) <= np.asarray(r["targets"]) + 1e-9)
+
+
+def test_report_gathers_forces_per_pad_and_finger() -> None:
+    hand = prehensa.Hand.default("right")
+    scene = prehensa.Scene()
+    palm = np.eye(4)
+    palm[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm up
+    palm[2, 3] = 0.5
+    scene.add_hand(hand, "hand", palm_pose=palm)
+    ball = np.eye(4)
+    ball[:3, 3] = [0.04, 0.0, 0.5 + 0.045]
+    scene.add_body("ball", shape="sphere", radius=0.01, mass=0.05, pose=ball)
+    sim = prehensa.Simulation(scene)
+    report = sim.step(300)
+    pads = {name: (n, t, c, s) for name, n, t, c, s in report.pad_forces}
+    fingers = {name: (n, t, c, s) for name, n, t, c, s in report.finger_forces}
+    assert set(fingers) <= {f"hand/{f}" for f in ("thumb", "index", "middle", "ring", "little", "palm")}
+    total_pads = sum(v[0] for v in pads.values())
+    total_fingers = sum(v[0] for v in fingers.values())
+    assert total_pads == pytest.approx(total_fingers)
+    assert total_pads > 0.0, report.finger_forces

@@ -1,5 +1,5 @@
 //! `prehensa experiment`: virtual experiments with JSON out (`indent`, `sphere-on-plane`,
-//! `pad-compression`, `incline`, `pinch`, `power-grasp`).
+//! `pad-compression`, `incline`, `pinch`, `power-grasp`, `finger-flexion`).
 
 use std::path::PathBuf;
 
@@ -11,6 +11,7 @@ use prehensa_sim::fem::io::load_mesh;
 use prehensa_sim::fem::{Formulation, Material, TetMesh};
 use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
+use prehensa_hand::experiments::finger_flexion::finger_flexion;
 use prehensa_hand::experiments::pinch::Pinch;
 use prehensa_hand::experiments::power_grasp::PowerGrasp;
 
@@ -118,6 +119,20 @@ enum Which {
         /// Bone capsules only, no pads.
         #[arg(long)]
         rigid: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        hand: crate::hand_args::HandArgs,
+    },
+    /// One finger closing until its own pads press on each other (Fig. IV.104).
+    FingerFlexion {
+        /// index, middle, ring or little.
+        #[arg(long, default_value = "index")]
+        finger: String,
+        /// Closing time, s.
+        #[arg(long, default_value_t = 1.0)]
+        duration: f64,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -279,6 +294,26 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
                 println!("  drift {:.3e} m, max penetration {:.3e} m, {:.1} pressing contacts, grip {:.2} N (±{:.1e}), {} unconverged steps, median step {:.0} µs",
                     r.drift, r.max_penetration, r.mean_contacts, r.grip_force, r.force_jitter, r.unconverged_steps, r.median_step_s * 1e6);
                 println!("  on opening: {}", if r.dropped { "released" } else { "still held" });
+            }
+            Ok(())
+        }
+        Which::FingerFlexion { finger, duration, json, hand } => {
+            let hand = hand.build()?;
+            let Some(f) = prehensa_hand::Finger::parse(&finger).filter(|f| *f != prehensa_hand::Finger::Thumb) else { bail!("--finger: expected index, middle, ring or little, got '{finger}'") };
+            if !(duration > 0.0) {
+                bail!("--duration must be positive");
+            }
+            let r = finger_flexion(&hand, f, duration)?;
+            let out = serde_json::json!({
+                "experiment": "finger-flexion", "finger": finger, "pad_contacts": r.pad_contacts, "pad_force_n": r.pad_force,
+                "contacts_at_rest": r.contacts_at_rest, "angles_rad": r.angles, "targets_rad": r.targets,
+                "max_deformation": r.max_deformation, "unconverged_steps": r.unconverged_steps, "fallbacks": r.fallbacks,
+            });
+            if json {
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                println!("{finger} flexion: {} pad–pad contacts pressing with {:.2} N (none straight: {}), pads deformed up to {:.2} mm", r.pad_contacts, r.pad_force, r.contacts_at_rest == 0, r.max_deformation * 1e3);
+                println!("  MCP/PIP/DIP {:.1}/{:.1}/{:.1}° for targets {:.1}/{:.1}/{:.1}°", r.angles[0].to_degrees(), r.angles[1].to_degrees(), r.angles[2].to_degrees(), r.targets[0].to_degrees(), r.targets[1].to_degrees(), r.targets[2].to_degrees());
             }
             Ok(())
         }

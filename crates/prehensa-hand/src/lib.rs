@@ -10,6 +10,7 @@ pub mod controllers;
 pub mod experiments;
 pub mod couplings;
 pub mod gains;
+pub mod grasp_forces;
 pub mod hand;
 pub mod model_file;
 pub mod pads;

@@ -17,5 +17,11 @@ fn a_flexing_finger_presses_its_own_pads() {
         assert!(r.angles.iter().zip(&r.targets).any(|(a, t)| t - a > 0.01), "{r:?}");
         assert_eq!(r.fallbacks, 0);
         assert_eq!(r.unconverged_steps, 0, "{r:?}");
+        // Per finger: the flexing finger carries the pad forces; the others touch nothing.
+        let flexing = r.finger_forces.iter().find(|f| f.name == format!("hand/{}", finger.name())).unwrap();
+        assert!(flexing.normal > 0.05 && flexing.contacts >= 3, "{:?}", r.finger_forces);
+        for f in r.finger_forces.iter().filter(|f| f.name != flexing.name && f.name != "hand/palm") {
+            assert_eq!(f.contacts, 0, "{f:?}");
+        }
     }
 }

@@ -21,7 +21,9 @@ use prehensa_sim::fem::experiments::{indent as fem_indent, sphere_on_plane as fe
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::{load_mesh, write_medit};
 use prehensa_sim::fem::{solve_static, Formulation, Material, SurfaceCompliance, TetMesh};
+use prehensa_hand::experiments::finger_flexion::finger_flexion as hand_finger_flexion;
 use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_hand::grasp_forces::{finger_forces, pad_forces, ForceSum};
 use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
@@ -467,6 +469,10 @@ struct PyStepReport {
     /// force N, friction force along the two tangents (2,) N, "open" | "stick" | "slip"), bodies
     /// named "articulation/body".
     contacts: Vec<(String, String, [f64; 3], [f64; 3], f64, f64, [f64; 2], &'static str)>,
+    /// Per pad of the last step: (name, normal force N, friction force N, contacts, slipping).
+    pad_forces: Vec<(String, f64, f64, usize, usize)>,
+    /// Per finger (and palm) of the last step: (name, normal N, friction N, contacts, slipping).
+    finger_forces: Vec<(String, f64, f64, usize, usize)>,
 }
 
 #[pymethods]
@@ -543,7 +549,10 @@ impl PySimulation {
                 (name(c.a), name(c.b), [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, c.force, [c.friction[0], c.friction[1]], status)
             })
             .collect();
+        let sums = |v: Vec<ForceSum>| v.into_iter().map(|f| (f.name, f.normal, f.tangential, f.contacts, f.slipping)).collect();
         PyStepReport {
+            pad_forces: sums(pad_forces(model, &r)),
+            finger_forces: sums(finger_forces(model, &r)),
             contacts,
             time: r.time,
             stages: r.stages.iter().map(|(n, t)| (n.to_string(), *t)).collect(),
@@ -936,6 +945,37 @@ fn power_grasp<'py>(py: Python<'py>, mass: f64, mu: Option<f64>, duration: f64, 
     Ok(out)
 }
 
+/// One finger of `hand` (default right) closes to 95 % of its flexion limits until its pads press
+/// on each other: dict with pad_contacts, pad_force (N), contacts_at_rest, angles and targets
+/// ((3,) MCP, PIP, DIP, rad), max_deformation (m), unconverged_steps, fallbacks.
+#[pyfunction]
+#[pyo3(signature = (finger = "index", duration = 1.0, hand = None))]
+fn finger_flexion<'py>(py: Python<'py>, finger: &str, duration: f64, hand: Option<&PyHand>) -> PyResult<Bound<'py, PyDict>> {
+    let f = Finger::parse(finger).filter(|f| *f != Finger::Thumb).ok_or_else(|| value_error(format!("finger: expected index, middle, ring or little, got '{finger}'")))?;
+    if !(duration > 0.0) {
+        return Err(value_error("duration must be positive"));
+    }
+    let default;
+    let hand = match hand {
+        Some(h) => &h.hand,
+        None => {
+            default = Hand::default_hand(Side::Right);
+            &default
+        }
+    };
+    let r = hand_finger_flexion(hand, f, duration).map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("pad_contacts", r.pad_contacts)?;
+    out.set_item("pad_force", r.pad_force)?;
+    out.set_item("contacts_at_rest", r.contacts_at_rest)?;
+    out.set_item("angles", PyArray1::from_slice(py, &r.angles))?;
+    out.set_item("targets", PyArray1::from_slice(py, &r.targets))?;
+    out.set_item("max_deformation", r.max_deformation)?;
+    out.set_item("unconverged_steps", r.unconverged_steps)?;
+    out.set_item("fallbacks", r.fallbacks)?;
+    Ok(out)
+}
+
 /// Native core of the `prehensa` package.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -952,5 +992,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(incline, m)?)?;
     m.add_function(wrap_pyfunction!(pinch, m)?)?;
     m.add_function(wrap_pyfunction!(power_grasp, m)?)?;
+    m.add_function(wrap_pyfunction!(finger_flexion, m)?)?;
     Ok(())
 }

@@ -10,6 +10,7 @@ use prehensa_sim::Pose;
 
 use crate::anatomy::{dof_index, Finger};
 use crate::controllers::FingerControl;
+use crate::grasp_forces::{finger_forces, ForceSum};
 use crate::hand::Hand;
 use crate::scene::Scene;
 use crate::simulation::{Simulation, SimulationError};
@@ -33,6 +34,8 @@ pub struct FingerFlexionResult {
     pub unconverged_steps: usize,
     /// Steps rolled back.
     pub fallbacks: usize,
+    /// Contact forces per finger (and palm) at the end.
+    pub finger_forces: Vec<ForceSum>,
 }
 
 /// Closes `finger` (not the thumb) over `duration` s to 95 % of its flexion limits and holds 0.5 s.
@@ -85,5 +88,6 @@ pub fn finger_flexion(hand: &Hand, finger: Finger, duration: f64) -> Result<Fing
         max_deformation,
         unconverged_steps,
         fallbacks,
+        finger_forces: finger_forces(sim.model(), &last),
     })
 }

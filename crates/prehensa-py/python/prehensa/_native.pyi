@@ -134,6 +134,8 @@ class StepReport:
     solver_converged: bool
     fallbacks: list[tuple[str, str]]
     contacts: list[tuple[str, str, list[float], list[float], float, float, list[float], str]]
+    pad_forces: list[tuple[str, float, float, int, int]]
+    finger_forces: list[tuple[str, float, float, int, int]]
 
 class Simulation:
     """A running simulation of a scene."""
@@ -200,5 +202,6 @@ def pad_compression(hand: Hand, finger: str, pad: str, depths: ArrayLike, plate_
 def incline(angle: float, mu: float, mass: float = 1.0, duration: float = 1.0, mu_dynamic: Optional[float] = None,
             timestep: float = 1e-3) -> dict[str, object]: ...
 def pinch(mu: float, grip_force: float, mass: float, duration: float = 2.0, hand: Optional[Hand] = None) -> dict[str, object]: ...
+def finger_flexion(finger: str = "index", duration: float = 1.0, hand: Optional[Hand] = None) -> dict[str, object]: ...
 def power_grasp(mass: float = 0.3, mu: Optional[float] = None, duration: float = 10.0, hand: Optional[Hand] = None,
                 pads: bool = True) -> dict[str, object]: ...

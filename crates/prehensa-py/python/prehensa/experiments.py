@@ -8,6 +8,7 @@
 - ``incline``: a block on a tilted plane (friction angle, sliding acceleration).
 - ``pinch``: two fingertip pulps squeezing an upright cylinder (threshold ``μ = m g / 2F``).
 - ``power_grasp``: the padded hand closing on a cylinder, lifting, holding and releasing it.
+- ``finger_flexion``: one finger closing until its own pads press on each other.
 """
 
 from __future__ import annotations
@@ -66,3 +67,10 @@ def power_grasp(mass: float = 0.3, mu: Optional[float] = None, duration: float =
     ``held``, ``drift`` (m, in the palm frame), ``max_penetration`` (m), ``mean_contacts``,
     ``dropped``, ``grip_force`` (N), ``force_jitter`` (N), ``median_step_s``."""
     return _native.power_grasp(mass, mu, duration, hand, pads)
+
+
+def finger_flexion(finger: str = "index", duration: float = 1.0, hand=None) -> dict:
+    """``finger`` of ``hand`` (default right) closes over ``duration`` s to 95 % of its flexion
+    limits: ``pad_contacts`` and ``pad_force`` (N) between its pads (and the palm's) at the end,
+    ``contacts_at_rest``, ``angles`` and ``targets`` (MCP, PIP, DIP, rad), ``max_deformation`` (m)."""
+    return _native.finger_flexion(finger, duration, hand)
