@@ -860,6 +860,14 @@ fn pad_compression<'py>(py: Python<'py>, hand: &PyHand, finger: &str, pad: &str,
     curve_dict(py, &curve)
 }
 
+/// The given hand, or the default right hand.
+fn hand_or_default(hand: Option<&PyHand>) -> std::borrow::Cow<'_, Hand> {
+    match hand {
+        Some(h) => std::borrow::Cow::Borrowed(&h.hand),
+        None => std::borrow::Cow::Owned(Hand::default_hand(Side::Right)),
+    }
+}
+
 /// A block released at rest on a plane tilted by `angle` radians: dict with sliding, acceleration
 /// (fitted, m/s² down the slope), expected_acceleration (closed form), displacement (m),
 /// max_penetration (m), converged, time and position (arrays).
@@ -892,15 +900,8 @@ fn incline<'py>(py: Python<'py>, angle: f64, mu: f64, mass: f64, duration: f64, 
 #[pyfunction]
 #[pyo3(signature = (mu, grip_force, mass, duration = 2.0, hand = None))]
 fn pinch<'py>(py: Python<'py>, mu: f64, grip_force: f64, mass: f64, duration: f64, hand: Option<&PyHand>) -> PyResult<Bound<'py, PyDict>> {
-    let default;
-    let hand = match hand {
-        Some(h) => &h.hand,
-        None => {
-            default = Hand::default_hand(Side::Right);
-            &default
-        }
-    };
-    let r = Pinch { mu, grip_force, mass, duration, ..Default::default() }.run(hand).map_err(value_error)?;
+    let hand = hand_or_default(hand);
+    let r = Pinch { mu, grip_force, mass, duration, ..Default::default() }.run(&hand).map_err(value_error)?;
     let out = PyDict::new(py);
     out.set_item("held", r.held)?;
     out.set_item("slip", r.slip)?;
@@ -922,15 +923,8 @@ fn power_grasp<'py>(py: Python<'py>, mass: f64, mu: Option<f64>, duration: f64, 
     if !(mass > 0.0 && duration > 0.0) || mu.is_some_and(|m| !(m >= 0.0)) {
         return Err(value_error("mass and duration must be positive, mu ≥ 0"));
     }
-    let default;
-    let hand = match hand {
-        Some(h) => &h.hand,
-        None => {
-            default = Hand::default_hand(Side::Right);
-            &default
-        }
-    };
-    let r = PowerGrasp { mass, mu: mu.map(|m| (m, m)), duration, pads, ..Default::default() }.run(hand).map_err(value_error)?;
+    let hand = hand_or_default(hand);
+    let r = PowerGrasp { mass, mu: mu.map(|m| (m, m)), duration, pads, ..Default::default() }.run(&hand).map_err(value_error)?;
     let out = PyDict::new(py);
     out.set_item("held", r.held)?;
     out.set_item("drift", r.drift)?;
@@ -955,15 +949,8 @@ fn finger_flexion<'py>(py: Python<'py>, finger: &str, duration: f64, hand: Optio
     if !(duration > 0.0) {
         return Err(value_error("duration must be positive"));
     }
-    let default;
-    let hand = match hand {
-        Some(h) => &h.hand,
-        None => {
-            default = Hand::default_hand(Side::Right);
-            &default
-        }
-    };
-    let r = hand_finger_flexion(hand, f, duration).map_err(value_error)?;
+    let hand = hand_or_default(hand);
+    let r = hand_finger_flexion(&hand, f, duration).map_err(value_error)?;
     let out = PyDict::new(py);
     out.set_item("pad_contacts", r.pad_contacts)?;
     out.set_item("pad_force", r.pad_force)?;
