@@ -186,6 +186,11 @@ impl Simulation {
         &self.model
     }
 
+    /// The engine state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
     /// Simulated time, seconds.
     pub fn time(&self) -> f64 {
         self.state.time

@@ -298,6 +298,27 @@ impl PyHand {
         to_urdf(self.hand.multibody())
     }
 
+    /// The virtual-coupling gains the simulation designs for this hand at `timestep` (Table III.4
+    /// rule, ω0 = ωe/20), times the scales: joint_stiffness (20,) N·m/rad, joint_damping (20,)
+    /// N·m·s/rad, palm_translation_stiffness and palm_orientation_stiffness (3×3), palm_damping
+    /// (6×6, (linear; angular)); the simulation adds 5 % of joint_damping as joint friction.
+    #[pyo3(signature = (timestep = 1e-3, gain_scale = 1.0, damping_scale = None))]
+    fn coupling_gains<'py>(&self, py: Python<'py>, timestep: f64, gain_scale: f64, damping_scale: Option<f64>) -> PyResult<Bound<'py, PyDict>> {
+        if !(1e-4..=1e-2).contains(&timestep) || !(gain_scale > 0.0) || damping_scale.is_some_and(|d| !(d > 0.0)) {
+            return Err(value_error("timestep in [1e-4, 1e-2] s, positive scales"));
+        }
+        let g = prehensa_hand::controllers::CouplingGains::design(&self.hand, timestep, 1.0).scaled(gain_scale, damping_scale.unwrap_or(gain_scale));
+        let out = PyDict::new(py);
+        out.set_item("joint_stiffness", PyArray1::from_slice(py, &g.joint_stiffness))?;
+        out.set_item("joint_damping", PyArray1::from_slice(py, &g.joint_damping))?;
+        let m3 = |m: &nalgebra::Matrix3<f64>| -> Vec<Vec<f64>> { (0..3).map(|r| (0..3).map(|c| m[(r, c)]).collect()).collect() };
+        out.set_item("palm_translation_stiffness", PyArray2::from_vec2(py, &m3(&g.palm.k_translation))?)?;
+        out.set_item("palm_orientation_stiffness", PyArray2::from_vec2(py, &m3(&g.palm.k_orientation))?)?;
+        let d: Vec<Vec<f64>> = (0..6).map(|r| (0..6).map(|c| g.palm.damping[(r, c)]).collect()).collect();
+        out.set_item("palm_damping", PyArray2::from_vec2(py, &d)?)?;
+        Ok(out)
+    }
+
     /// The hand as an MJCF document (body and joint names equal the URDF's).
     fn to_mjcf(&self) -> String {
         to_mjcf(self.hand.multibody())
@@ -514,6 +535,13 @@ impl PySimulation {
             .map(|f| float_array(f, &[5, 3], "fingertips").map(|t| std::array::from_fn(|i| Vector3::new(t[3 * i], t[3 * i + 1], t[3 * i + 2]))))
             .transpose()?;
         self.sim.set_hand_target(name, pose, twist, joints.as_deref(), tips).map_err(value_error)
+    }
+
+    /// Puts a hand's joints at `joints` (20,) radians, at rest, and makes them its target (a
+    /// starting posture: nothing is simulated in between).
+    fn place_hand(&mut self, name: &str, joints: &Bound<'_, PyAny>) -> PyResult<()> {
+        let q = float_array(joints, &[FINGER_DOF], "joints")?;
+        self.sim.place_hand(name, &q).map_err(value_error)
     }
 
     /// Sets the pose (4×4, world) and twist (6,) of a body's device.

@@ -91,6 +91,8 @@ class Hand:
         """Soft pads: name, link, mesh (link frame), fixed nodes, young, poisson, formulation."""
     def to_urdf(self) -> str: ...
     def to_mjcf(self) -> str: ...
+    def coupling_gains(self, timestep: float = 1e-3, gain_scale: float = 1.0, damping_scale: Optional[float] = None) -> dict[str, npt.NDArray[np.float64]]:
+        """The simulation's designed coupling gains (joint PD and the palm's 6D spring)."""
     def to_toml(self) -> str: ...
 
 
@@ -147,6 +149,8 @@ class Simulation:
                         fingertips: Optional[ArrayLike] = None, palm_twist: Optional[ArrayLike] = None) -> None:
         """Sets the measured hand; omitted arguments keep their value. Bad values raise ValueError."""
     def set_device_pose(self, name: str, pose: ArrayLike, twist: Optional[ArrayLike] = None) -> None: ...
+    def place_hand(self, name: str, joints: ArrayLike) -> None:
+        """Puts a hand's joints at a posture, at rest, as its target."""
     def step(self, n: int = 1) -> StepReport:
         """Advances n steps; the report carries every rollback of those steps."""
     def hand_state(self, name: str) -> dict[str, npt.NDArray[np.float64]]:

@@ -15,6 +15,7 @@ pub mod coulomb;
 mod free_motion;
 mod integrate;
 mod joint_limits;
+pub mod kernels;
 mod pads;
 mod report;
 mod solve;

@@ -54,21 +54,7 @@ pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], s
     let mut report = SolverReport::default();
     for sweep in 0..max_sweeps {
         report.sweeps += 1;
-        for i in 0..blocks.len() {
-            let u = contact_velocity(&blocks[i], &impulse[i], systems);
-            let mut q = u - blocks[i].w * impulse[i];
-            q[0] -= blocks[i].bound;
-            let (p, st) = solve_local(&blocks[i].w, &q, blocks[i].friction, &impulse[i]);
-            let delta = p - impulse[i];
-            if delta != Vector3::zeros() {
-                apply(blocks, i, &delta, systems);
-                impulse[i] = p;
-            }
-            status[i] = st;
-        }
-        for row in rows.iter_mut() {
-            row.relax(systems);
-        }
+        sweep_once(blocks, impulse, status, rows, systems);
         // The residual costs about half a sweep: measured on every fourth sweep and at the cap.
         if sweep % RESIDUAL_EVERY == RESIDUAL_EVERY - 1 || sweep + 1 == max_sweeps || sweep == 0 {
             report.residual = measure(blocks, impulse, status, rows, systems);
@@ -81,8 +67,27 @@ pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], s
     report
 }
 
+/// One Gauss–Seidel sweep: every contact's local problem, then every row.
+pub(crate) fn sweep_once(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem]) {
+    for i in 0..blocks.len() {
+        let u = contact_velocity(&blocks[i], &impulse[i], systems);
+        let mut q = u - blocks[i].w * impulse[i];
+        q[0] -= blocks[i].bound;
+        let (p, st) = solve_local(&blocks[i].w, &q, blocks[i].friction, &impulse[i]);
+        let delta = p - impulse[i];
+        if delta != Vector3::zeros() {
+            apply(blocks, i, &delta, systems);
+            impulse[i] = p;
+        }
+        status[i] = st;
+    }
+    for row in rows.iter_mut() {
+        row.relax(systems);
+    }
+}
+
 /// Largest residual over contacts and rows.
-fn measure(blocks: &[ContactBlock], impulse: &[Vector3<f64>], status: &[ContactStatus], rows: &[Row], systems: &[VelocitySystem]) -> f64 {
+pub(crate) fn measure(blocks: &[ContactBlock], impulse: &[Vector3<f64>], status: &[ContactStatus], rows: &[Row], systems: &[VelocitySystem]) -> f64 {
     let mut worst: f64 = 0.0;
     for (i, b) in blocks.iter().enumerate() {
         let mut u = contact_velocity(b, &impulse[i], systems);
