@@ -66,11 +66,17 @@ pub struct ContactOptions {
     pub max_per_pair: usize,
     /// Cell of that reduction, m.
     pub reduction_cell: f64,
+    /// Proximal weight of the local solves, relative to each contact's mean Delassus diagonal:
+    /// a contact's impulse moves towards its local solution only as far as the term
+    /// `ρ ‖P − P_previous‖²` lets it. The converged solution is unchanged (the term vanishes
+    /// there); Gauss–Seidel converges much faster on hyperstatic contact sets (many hard contacts
+    /// squeezing one light object), where plain sweeps stall.
+    pub proximal: f64,
 }
 
 impl Default for ContactOptions {
     fn default() -> Self {
-        Self { margin: 1e-3, penetration_correction: 0.2, max_sweeps: 200, tolerance: 1e-6, max_per_pair: 32, reduction_cell: 3e-3 }
+        Self { margin: 1e-3, penetration_correction: 0.2, max_sweeps: 200, tolerance: 1e-6, max_per_pair: 32, reduction_cell: 3e-3, proximal: 0.2 }
     }
 }
 
@@ -175,8 +181,8 @@ impl Model {
             }
         }
         let c = &options.contact;
-        if !(c.margin >= 0.0 && c.margin.is_finite()) || !(0.0..=1.0).contains(&c.penetration_correction) || c.max_sweeps == 0 || !(c.tolerance > 0.0) || !(c.reduction_cell > 0.0) {
-            return Err(ModelError::Contact(format!("expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0 and reduction_cell > 0, got {c:?}")));
+        if !(c.margin >= 0.0 && c.margin.is_finite()) || !(0.0..=1.0).contains(&c.penetration_correction) || c.max_sweeps == 0 || !(c.tolerance > 0.0) || !(c.reduction_cell > 0.0) || !(c.proximal >= 0.0 && c.proximal.is_finite()) {
+            return Err(ModelError::Contact(format!("expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}")));
         }
         Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard() })
     }

@@ -60,7 +60,7 @@ impl<'m> ContactStages<'m> {
 
     /// One Gauss–Seidel sweep over the contacts (after `assemble`).
     pub fn sweep(&mut self) {
-        sweep_once(&mut self.blocks, &mut self.impulse, &mut self.status, &mut [], &mut self.systems);
+        sweep_once(&mut self.blocks, &mut self.impulse, &mut self.status, &mut [], &mut self.systems, self.model.options.contact.proximal);
     }
 
     /// The largest residual of the contact law now, m/s.

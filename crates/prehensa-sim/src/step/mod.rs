@@ -111,7 +111,7 @@ pub fn step(model: &Model, state: &mut State, inputs: &Inputs) -> StepReport {
     joint_limits::add_crossed(model, state, &systems, &mut rows, &mut limit_tags);
     let options = &model.options.contact;
     for _round in 0..4 {
-        let r = solve::solve(&mut blocks, &mut impulse, &mut status, &mut rows, &mut systems, options.max_sweeps, options.tolerance);
+        let r = solve::solve(&mut blocks, &mut impulse, &mut status, &mut rows, &mut systems, options.max_sweeps, options.tolerance, options.proximal);
         report.solver = SolverReport { sweeps: report.solver.sweeps + r.sweeps, ..r };
         if !joint_limits::add_crossed(model, state, &systems, &mut rows, &mut limit_tags) {
             break;

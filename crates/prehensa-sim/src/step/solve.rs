@@ -2,7 +2,7 @@
 //! Coulomb problem, `coulomb.rs`) and the joint-limit rows, on impulses, warm-started, stopped by
 //! the largest residual of the contact law (thesis §IV.3.3.4; SPEC §4).
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::assemble::ContactBlock;
 use super::constraints::Row;
@@ -50,11 +50,11 @@ pub(crate) fn warm_start(blocks: &mut [ContactBlock], impulse: &[Vector3<f64>], 
 
 /// Solves contacts and rows together from the current impulses; velocities in `systems` end
 /// constrained.
-pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], max_sweeps: usize, tolerance: f64) -> SolverReport {
+pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], max_sweeps: usize, tolerance: f64, proximal: f64) -> SolverReport {
     let mut report = SolverReport::default();
     for sweep in 0..max_sweeps {
         report.sweeps += 1;
-        sweep_once(blocks, impulse, status, rows, systems);
+        sweep_once(blocks, impulse, status, rows, systems, proximal);
         // The residual costs about half a sweep: measured on every fourth sweep and at the cap.
         if sweep % RESIDUAL_EVERY == RESIDUAL_EVERY - 1 || sweep + 1 == max_sweeps || sweep == 0 {
             report.residual = measure(blocks, impulse, status, rows, systems);
@@ -68,12 +68,16 @@ pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], s
 }
 
 /// One Gauss–Seidel sweep: every contact's local problem, then every row.
-pub(crate) fn sweep_once(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem]) {
+pub(crate) fn sweep_once(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], proximal: f64) {
     for i in 0..blocks.len() {
         let u = contact_velocity(&blocks[i], &impulse[i], systems);
-        let mut q = u - blocks[i].w * impulse[i];
+        // Proximal local problem: the law between P and u(P) + ρ (P − P_previous), i.e. the block
+        // W + ρ I with q shifted by −ρ P_previous (ρ relative to the block's mean diagonal).
+        let rho = proximal * blocks[i].w.trace() / 3.0;
+        let local = blocks[i].w + Matrix3::identity() * rho;
+        let mut q = u - local * impulse[i];
         q[0] -= blocks[i].bound;
-        let (p, st) = solve_local(&blocks[i].w, &q, blocks[i].friction, &impulse[i]);
+        let (p, st) = solve_local(&local, &q, blocks[i].friction, &impulse[i]);
         let delta = p - impulse[i];
         if delta != Vector3::zeros() {
             apply(blocks, i, &delta, systems);

@@ -1,0 +1,289 @@
+#!/usr/bin/env python3
+"""Prehensa and MuJoCo side by side, in the same process, on the same scenes and trajectories.
+
+Scenes (see bench/README.md for how they are matched and what differs):
+
+- ``hand-free``: the right hand, palm coupled to a moving target, 20 joints following sinusoidal
+  targets (35 % of their range), touching nothing. Bone capsules only on both sides (Prehensa's
+  pads off), so both engines integrate the same 26-DOF tree.
+- ``grasp-rigid``: the same hand, bone capsules only, closes on a 0.3 kg steel cylinder lying on
+  two supports, lifts it 5 cm and holds it; the hold is timed.
+
+Both engines step at 1 ms with the same bodies, inertias, capsules, friction (skin–steel 0.6) and
+gains: Prehensa's designed joint PD (Table III.4 rule) becomes MuJoCo ``position`` actuators with
+the same ``kp`` and ``kv`` and the same 5 % joint damping; Prehensa's palm 6D spring (ω0 = ωe/20,
+ξ = 1) becomes a weld equality to a mocap body with ``solref = (1/ω0, 1)``, MuJoCo's critically
+damped constraint at the same natural frequency. Timing is the wall time of one Python-level step
+(setting targets and stepping), median over the timed steps, for each engine in turn; Prehensa's
+engine-only time (the StepReport's stages) is reported too.
+
+Usage: python bench/vs_mujoco.py [--steps N] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+import prehensa
+
+H = 1e-3
+MU = 0.6
+
+
+def rotation_rpy(r: float, p: float, y: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def pose(rotation: np.ndarray, translation) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, :3] = rotation
+    m[:3, 3] = translation
+    return m
+
+
+def quat(rotation: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, rotation.flatten())
+    return q
+
+
+def mujoco_model(hand: prehensa.Hand, palm: np.ndarray, extra: str = "") -> mujoco.MjModel:
+    """The hand's MJCF with a free palm welded to a mocap target and PD position actuators."""
+    gains = hand.coupling_gains(H)
+    root = ET.fromstring(hand.to_mjcf())
+    option = root.find("option")
+    option.set("timestep", str(H))
+    option.set("cone", "elliptic")
+    option.set("integrator", "implicitfast")
+    world = root.find("worldbody")
+    body = world.find("body")
+    body.set("pos", " ".join(map(str, palm[:3, 3])))
+    body.set("quat", " ".join(map(str, quat(palm[:3, :3]))))
+    body.insert(0, ET.Element("freejoint", name="palm_free"))
+    for geom in root.iter("geom"):
+        geom.set("friction", f"{MU} 0.005 0.0001")
+        geom.set("solref", "0.004 1")
+    names = hand.joint_names
+    for joint in root.iter("joint"):
+        if joint.get("name") in names:
+            joint.set("damping", str(0.05 * gains["joint_damping"][names.index(joint.get("name"))]))
+    target = ET.SubElement(world, "body", name="palm_target", mocap="true", pos=body.get("pos"), quat=body.get("quat"))
+    target.append(ET.Element("site", name="palm_target_site", size="0.001"))
+    omega0 = 2 * math.pi / H / 20
+    equality = ET.SubElement(root, "equality")
+    ET.SubElement(equality, "weld", body1="palm", body2="palm_target", solref=f"{1 / omega0} 1")
+    actuator = ET.SubElement(root, "actuator")
+    for j, name in enumerate(names):
+        ET.SubElement(actuator, "position", name=f"{name}_pd", joint=name, kp=str(gains["joint_stiffness"][j]), kv=str(gains["joint_damping"][j]))
+    if extra:
+        for element in ET.fromstring(f"<worldbody>{extra}</worldbody>"):
+            world.append(element)
+    return mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+
+
+def hand_free_targets(hand: prehensa.Hand, k: int, palm0: np.ndarray):
+    t = k * H
+    w = 2 * math.pi * 2.0
+    offset = np.array([0.05 * math.sin(w * t), 0.05 * math.cos(w * t), 0.02 * math.sin(2 * w * t)])
+    palm = pose(rotation_rpy(0.5 * math.sin(w * t), 0.3 * math.cos(w * t), 0.0), palm0[:3, 3] + offset)
+    s = 0.175 - 0.175 * math.cos(w * t)
+    limits = hand.joint_limits
+    rest = np.clip(0.0, limits[:, 0], limits[:, 1])
+    return palm, rest + s * (limits[:, 1] - rest)
+
+
+def timed(fn, steps: int, warmup: int) -> np.ndarray:
+    times = []
+    for k in range(warmup + steps):
+        t0 = time.perf_counter()
+        fn(k)
+        if k >= warmup:
+            times.append(time.perf_counter() - t0)
+    return np.asarray(times)
+
+
+def hand_free(hand: prehensa.Hand, steps: int, warmup: int) -> dict:
+    palm0 = pose(np.eye(3), [0.0, 0.0, 1.0])
+    scene = prehensa.Scene(timestep=H)
+    scene.add_hand(hand, "hand", palm_pose=palm0, pads=False)
+    sim = prehensa.Simulation(scene)
+    engine = []
+    errors_p = []
+
+    def step_prehensa(k):
+        palm, q = hand_free_targets(hand, k, palm0)
+        sim.set_hand_target("hand", palm_pose=palm, joints=q)
+        r = sim.step()
+        engine.append(sum(t for _, t in r.stages))
+        errors_p.append(np.abs(sim.hand_state("hand")["q"] - q).max())
+
+    p_times = timed(step_prehensa, steps, warmup)
+    m = mujoco_model(hand, palm0)
+    d = mujoco.MjData(m)
+    qadr = [m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]
+    errors_m = []
+
+    def step_mujoco(k):
+        palm, q = hand_free_targets(hand, k, palm0)
+        d.mocap_pos[0] = palm[:3, 3]
+        d.mocap_quat[0] = quat(palm[:3, :3])
+        d.ctrl[:] = q
+        mujoco.mj_step(m, d)
+        errors_m.append(np.abs(d.qpos[qadr] - q).max())
+
+    m_times = timed(step_mujoco, steps, warmup)
+    return {
+        "name": "hand-free",
+        "prehensa_median_s": float(np.median(p_times)), "prehensa_engine_median_s": float(np.median(engine[warmup:])),
+        "mujoco_median_s": float(np.median(m_times)),
+        "ratio": float(np.median(p_times) / np.median(m_times)),
+        "prehensa_max_joint_error_rad": float(np.max(errors_p[warmup:])), "mujoco_max_joint_error_rad": float(np.max(errors_m[warmup:])),
+    }
+
+
+def grasp_layout(hand: prehensa.Hand) -> dict:
+    """The power grasp's geometry, as `prehensa_hand::experiments::power_grasp` lays it out."""
+    palm = pose(np.eye(3), [0.0, 0.0, 0.3])
+    length, width, thickness = hand.palm_size
+    lowest = min([-0.5 * thickness] + [p["mesh"].nodes[:, 2].min() for p in hand.pads() if p["link"] == "palm"])
+    radius, cyl_length = 0.02, 0.16
+    centre = np.array([0.25 * length, 0.0, 0.3 + lowest - 0.0005 - radius])
+    boxes = []
+    support, stop = np.array([0.08, 0.015, 0.02]), np.array([0.01, 0.015, radius])
+    for side in (1.0, -1.0):
+        y = side * (0.5 * cyl_length - 0.5 * support[1])
+        boxes.append((support, [centre[0], y, centre[2] - radius - 0.5 * support[2]]))
+        boxes.append((stop, [centre[0] - radius - 0.5 * stop[0] - 2e-4, y, centre[2] - 0.5 * stop[2]]))
+    deg = np.radians
+    open_q = np.zeros(20)
+    open_q[:4] = deg([0.0, -25.0, 10.0, 0.0])
+    grasp_q = open_q.copy()
+    for f in range(1, 5):
+        grasp_q[4 * f: 4 * f + 4] = deg([0.0, 80.0, 100.0, 60.0])
+    limits = hand.joint_limits
+    return {"palm": palm, "centre": centre, "radius": radius, "length": cyl_length, "boxes": boxes,
+            "open": np.clip(open_q, limits[:, 0], limits[:, 1]), "grasp": np.clip(grasp_q, limits[:, 0], limits[:, 1])}
+
+
+def grasp_phases(k: int, g: dict):
+    """Joint targets and palm target at step k: close 0.8 s, lift 0.8 s, then hold."""
+    close = min(k * H / 0.6, 1.0)
+    q = g["open"] + close * (g["grasp"] - g["open"])
+    lift_t = max(k - 800, 0) * H / 0.5
+    s = min(lift_t, 1.0)
+    s = s * s * (3 - 2 * s)
+    palm = g["palm"].copy()
+    palm[2, 3] += 0.05 * s
+    return q, palm
+
+
+def grasp_rigid(hand: prehensa.Hand, steps: int) -> dict:
+    g = grasp_layout(hand)
+    across = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # body x along world y
+    scene = prehensa.Scene(timestep=H)
+    scene.add_hand(hand, "hand", palm_pose=g["palm"], pads=False)
+    scene.add_body("cylinder", shape="cylinder", radius=g["radius"], length=g["length"], mass=0.3, pose=pose(across, g["centre"]))
+    for i, (size, at) in enumerate(g["boxes"]):
+        scene.add_fixed(f"box{i}", shape="box", size=tuple(size), pose=pose(np.eye(3), at))
+    sim = prehensa.Simulation(scene)
+    sim.place_hand("hand", g["open"])
+    prep = 1600 + 300
+    for k in range(prep):
+        q, palm = grasp_phases(k, g)
+        sim.set_hand_target("hand", palm_pose=palm, joints=q)
+        sim.step()
+    engine, start, drift_p, pen_p = [], None, 0.0, 0.0
+
+    def in_palm_p():
+        palm = sim.hand_state("hand")["palm_pose"]
+        cyl = sim.body_state("cylinder")["pose"][:3, 3]
+        return np.linalg.solve(palm, np.append(cyl, 1.0))[:3]
+
+    start = in_palm_p()
+
+    def step_prehensa(k):
+        nonlocal drift_p, pen_p
+        r = sim.step()
+        engine.append(sum(t for _, t in r.stages))
+        drift_p = max(drift_p, float(np.linalg.norm(in_palm_p() - start)))
+        pen_p = max([pen_p] + [-c[4] for c in r.contacts if c[5] > 0])
+
+    p_times = timed(step_prehensa, steps, 0)
+    lifted_p = sim.body_state("cylinder")["pose"][2, 3] > g["centre"][2] + 0.025
+    axial = 0.5 * 0.3 * g["radius"] ** 2
+    across_i = 0.3 * (3 * g["radius"] ** 2 + g["length"] ** 2) / 12
+    extra = (f'<body name="cylinder" pos="{g["centre"][0]} {g["centre"][1]} {g["centre"][2]}" quat="{" ".join(map(str, quat(across)))}">'
+             f'<freejoint/><inertial pos="0 0 0" mass="0.3" diaginertia="{axial} {across_i} {across_i}"/>'
+             f'<geom type="cylinder" size="{g["radius"]} {0.5 * g["length"]}" quat="0.7071068 0 0.7071068 0" friction="{MU} 0.005 0.0001" solref="0.004 1"/></body>')
+    for i, (size, at) in enumerate(g["boxes"]):
+        extra += f'<geom name="box{i}" type="box" size="{size[0] / 2} {size[1] / 2} {size[2] / 2}" pos="{at[0]} {at[1]} {at[2]}" friction="{MU} 0.005 0.0001"/>'
+    m = mujoco_model(hand, g["palm"], extra)
+    d = mujoco.MjData(m)
+    qadr = [m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]
+    d.qpos[qadr] = g["open"]
+    cyl_body = m.body("cylinder").id
+    palm_body = m.body("palm").id
+    for k in range(prep):
+        q, palm = grasp_phases(k, g)
+        d.ctrl[:] = q
+        d.mocap_pos[0] = palm[:3, 3]
+        mujoco.mj_step(m, d)
+
+    def in_palm_m():
+        r = d.xmat[palm_body].reshape(3, 3)
+        return r.T @ (d.xpos[cyl_body] - d.xpos[palm_body])
+
+    start_m = in_palm_m()
+    drift_m, pen_m = 0.0, 0.0
+
+    def step_mujoco(k):
+        nonlocal drift_m, pen_m
+        mujoco.mj_step(m, d)
+        drift_m = max(drift_m, float(np.linalg.norm(in_palm_m() - start_m)))
+        if d.ncon:
+            pen_m = max(pen_m, float(-d.contact.dist[: d.ncon].min()))
+
+    m_times = timed(step_mujoco, steps, 0)
+    lifted_m = d.xpos[cyl_body][2] > g["centre"][2] + 0.025
+    return {
+        "name": "grasp-rigid",
+        "prehensa_median_s": float(np.median(p_times)), "prehensa_engine_median_s": float(np.median(engine)),
+        "mujoco_median_s": float(np.median(m_times)),
+        "ratio": float(np.median(p_times) / np.median(m_times)),
+        "prehensa_held": bool(lifted_p), "mujoco_held": bool(lifted_m),
+        "prehensa_drift_m": drift_p, "mujoco_drift_m": drift_m,
+        "prehensa_max_penetration_m": pen_p, "mujoco_max_penetration_m": pen_m,
+        "mujoco_contacts": int(d.ncon),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    hand = prehensa.Hand.default("right")
+    scenes = [hand_free(hand, args.steps, 200), grasp_rigid(hand, args.steps)]
+    if args.json:
+        print(json.dumps({"scenes": scenes, "mujoco_version": mujoco.__version__}, indent=2))
+        return
+    print(f"Prehensa vs MuJoCo {mujoco.__version__}, {args.steps} timed steps at 1 ms, medians of one Python-level step")
+    for s in scenes:
+        print(f"{s['name']:<12} prehensa {s['prehensa_median_s'] * 1e6:8.1f} µs (engine {s['prehensa_engine_median_s'] * 1e6:7.1f} µs)  "
+              f"mujoco {s['mujoco_median_s'] * 1e6:8.1f} µs  ratio {s['ratio']:.2f}")
+        rest = {k: v for k, v in s.items() if not k.endswith("median_s") and k not in ("name", "ratio")}
+        print("             " + ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in rest.items()))
+
+
+if __name__ == "__main__":
+    main()
