@@ -1,7 +1,8 @@
 //! `prehensa run`: the main job. Until the press brake exists it runs the hand pipeline end to
 //! end — model → anthropometric family → a 5-sensor-glove closing motion completed by the
 //! couplings → fingertip IK tracking that motion → the dynamic hand tracked through its virtual
-//! couplings → URDF/MJCF exports — and writes its report.
+//! couplings → pinch and power grasp with the padded hand → URDF/MJCF exports — and writes its
+//! report.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,6 +11,8 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use prehensa_hand::anatomy::{dof_index, Finger};
+use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_hand::gains::{analyse, design_gains, Scheme};
 use prehensa_hand::tracking::track_fast_motion;
 use prehensa_hand::{Hand, Sex, Side};
@@ -40,7 +43,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let hand = args.hand.build()?;
     let mut report = String::new();
     let spec = hand.spec();
-    let _ = writeln!(report, "Prehensa foundation report (the press-brake scenario is not built yet; this runs the hand pipeline)");
+    let _ = writeln!(report, "Prehensa foundation report (the press-brake scenario is not built yet; this runs the hand and grasping pipeline)");
     let _ = writeln!(report, "\nModel: '{}', {} hand, {} finger joints on the palm, {} links", spec.name, hand.side(), hand.joint_names().len(), hand.link_names().len());
     let _ = writeln!(report, "  hand length {:.1} mm, palm {:.1} × {:.1} × {:.1} mm, mass {:.3} kg",
         spec.hand_length() * 1e3, spec.palm.length * 1e3, spec.palm.width * 1e3, spec.palm.thickness * 1e3, hand.multibody().total_mass());
@@ -114,6 +117,20 @@ pub fn run(args: RunArgs) -> Result<()> {
     let ex = analyse(hand.multibody().total_mass(), k * 100.0, b * 10.0, 1e-3, Scheme::Explicit);
     let _ = writeln!(report, "  palm coupling k = {k:.0} N/m, b = {b:.1} N·s/m: spectral radius {:.6} (implicit step); stiffness ×100 under explicit Euler would give {:.3}",
         st.spectral_radius, ex.spectral_radius);
+
+    // Grasping: the frictional contact pipeline end to end on the padded hand.
+    let _ = writeln!(report, "\nGrasping (padded hand, frictional contact with exact Coulomb cones, 1 ms step):");
+    let mass = 0.1;
+    let threshold = 0.4;
+    let grip = mass * 9.81 / (2.0 * threshold);
+    for mu in [0.36, 0.44] {
+        let r = Pinch { mu, grip_force: grip, mass, duration: 1.0, ..Default::default() }.run(&hand)?;
+        let outcome = if r.held { format!("held (sank {:.1} mm into the pulps)", r.slip * 1e3) } else { format!("slipped out (fell {:.2} m in 1 s)", r.slip) };
+        let _ = writeln!(report, "  pinch of a {mass} kg cylinder at {grip:.3} N per finger, μ = {mu} (threshold m g / 2F = {threshold}): {outcome}");
+    }
+    let g = PowerGrasp { duration: 2.0, ..Default::default() }.run(&hand)?;
+    let _ = writeln!(report, "  power grasp of a 0.3 kg cylinder, 2 s hold: {}, drift {:.1e} m, penetration {:.1e} m, {:.0} pressing contacts, median step {:.0} µs; {} on opening",
+        if g.held { "held" } else { "not held" }, g.drift, g.max_penetration, g.mean_contacts, g.median_step_s * 1e6, if g.dropped { "released" } else { "still held" });
 
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let urdf = args.out.join(format!("hand-{}.urdf", hand.side()));
