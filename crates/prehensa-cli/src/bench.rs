@@ -1,5 +1,6 @@
 //! `prehensa bench`: benchmark scenes, reported as medians: the stepped scenes of
-//! `prehensa_hand::benchmarks` (`hand-free`, `grasp-rigid`, `grasp-soft`, `sphere-plane`),
+//! `prehensa_hand::benchmarks` (`hand-free`, `grasp-rigid`, `grasp-soft`, `two-hands-sheet`,
+//! `sphere-plane`),
 //! `tracking` (palm and fingers following a fast recorded-style motion at 1 ms and 3 ms steps),
 //! `fem` and `collision`.
 
@@ -13,7 +14,7 @@ use crate::hand_args::HandArgs;
 /// Arguments of `prehensa bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scenes to run (available: hand-free, grasp-rigid, grasp-soft, sphere-plane, tracking, fem, collision).
+    /// Scenes to run (available: hand-free, grasp-rigid, grasp-soft, two-hands-sheet, sphere-plane, tracking, fem, collision).
     #[arg(default_values_t = vec!["hand-free".to_string(), "grasp-rigid".to_string(), "grasp-soft".to_string()])]
     scenes: Vec<String>,
     /// Timed steps per stepped scene (after a warm-up of a tenth of it).

@@ -2,7 +2,8 @@
 //! `hand-free` (the padded hand tracking a fast motion, touching nothing), `grasp-rigid` (power
 //! grasp of a cylinder with bone capsules only), `grasp-soft` (the same with every pad), and
 //! `sphere-plane` (the thesis's Table IV.6: an elastic ball resting on a plane with 4 to 14
-//! contacts, μ = 0 and 0.4).
+//! contacts, μ = 0 and 0.4), and `two-hands-sheet` (both padded hands, palms up, carrying a
+//! 1 mm × 500 mm × 300 mm steel sheet on their fingertips and thumbs).
 
 use nalgebra::{Vector3, Vector6};
 use prehensa_sim::dynamics::Base;
@@ -19,7 +20,7 @@ use crate::scene::Scene;
 use crate::simulation::Simulation;
 
 /// Names `run_scene` knows.
-pub const SCENES: [&str; 4] = ["hand-free", "grasp-rigid", "grasp-soft", "sphere-plane"];
+pub const SCENES: [&str; 5] = ["hand-free", "grasp-rigid", "grasp-soft", "two-hands-sheet", "sphere-plane"];
 
 /// Timings and solver figures of one scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -155,6 +156,60 @@ fn grasp(hand: &Hand, pads: bool, steps: usize, warmup: usize) -> Result<SceneBe
     Ok(out.finish(if pads { "grasp-soft" } else { "grasp-rigid" }.into(), tets))
 }
 
+/// Both padded hands palm up, 12 cm apart, fingers pointing outwards and raised 22° at the
+/// knuckles, thumbs extended, carrying a 1 × 500 × 300 mm steel sheet (1.18 kg) on their pulps;
+/// timed once it has settled.
+fn two_hands_sheet(steps: usize, warmup: usize) -> Result<SceneBench, String> {
+    use crate::anatomy::{dof_index, Finger, Side};
+    use crate::scene::{BodyShape, SceneBody};
+    use prehensa_sim::se3::rotation_about_axis;
+    let right = Hand::default_hand(Side::Right);
+    let left = Hand::default_hand(Side::Left);
+    let limits = right.joint_limits();
+    let mut q = vec![0.0; limits.len()];
+    for (k, deg) in [0.0_f64, -25.0, 10.0, 0.0].iter().enumerate() {
+        q[dof_index(Finger::Thumb, k)] = deg.to_radians();
+    }
+    for f in [Finger::Index, Finger::Middle, Finger::Ring, Finger::Little] {
+        q[dof_index(f, 1)] = 22f64.to_radians();
+    }
+    let q: Vec<f64> = q.iter().zip(&limits).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
+    // The highest pad point palm up: the most palmar (lowest z in the palm frame) pad node.
+    let links = right.forward_kinematics(&q).map_err(|e| e.to_string())?;
+    let mut palmar: f64 = 0.0;
+    for pad in right.pads().map_err(|e| e.to_string())? {
+        let pose = links.iter().find(|(n, _)| *n == pad.link).map(|(_, p)| *p).ok_or("pad link")?;
+        palmar = pad.mesh.nodes().iter().map(|p| pose.transform_point(p)[2]).fold(palmar, f64::min);
+    }
+    let mut scene = Scene::new();
+    let palm_up = rotation_about_axis(&Vector3::x(), std::f64::consts::PI);
+    let turned = rotation_about_axis(&Vector3::z(), std::f64::consts::PI) * palm_up;
+    let height = 1.0;
+    scene.add_hand("right", right.clone(), FingerControl::JointPd, 1.0, 1.0, Pose::new(palm_up, Vector3::new(0.06, 0.0, height)));
+    scene.add_hand("left", left, FingerControl::JointPd, 1.0, 1.0, Pose::new(turned, Vector3::new(-0.06, 0.0, height)));
+    let size = Vector3::new(0.5, 0.3, 0.001);
+    let sheet_z = height - palmar + 0.5 * size[2] + 2e-4;
+    scene.add_body(SceneBody { name: "sheet".into(), shape: BodyShape::Box(size), mass: 7850.0 * size.product(), pose: Pose::from_translation(Vector3::new(0.0, 0.0, sheet_z)), device: None, material: "steel".into() });
+    let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
+    for name in ["right", "left"] {
+        sim.place_hand(name, &q).map_err(|e| e.to_string())?;
+    }
+    let mut out = Collector::default();
+    let settle = warmup.max(1500);
+    for k in 0..settle + steps {
+        let r = sim.step();
+        if k >= settle {
+            out.add(&r);
+        }
+    }
+    let (sheet, _) = sim.body_state("sheet").map_err(|e| e.to_string())?;
+    if (sheet.translation[2] - sheet_z).abs() > 0.02 {
+        return Err(format!("two-hands-sheet: the sheet did not stay on the hands (moved {:.3} m)", sheet.translation[2] - sheet_z));
+    }
+    let tets = 2 * pad_tets(&sim, &right);
+    Ok(out.finish("two-hands-sheet".into(), tets))
+}
+
 /// The thesis's Table IV.6 case: an elastic ball (E = 10 MPa, ν = 0.49, the thesis's rubber) on
 /// a rigid core resting on a plane; its mesh resolution and weight set how many nodes touch.
 fn sphere_plane(steps: usize, warmup: usize) -> Result<Vec<SceneBench>, String> {
@@ -216,6 +271,7 @@ pub fn run_scene(name: &str, hand: &Hand, steps: usize) -> Result<Vec<SceneBench
         "hand-free" => Ok(vec![hand_free(hand, steps, warmup)?]),
         "grasp-rigid" => Ok(vec![grasp(hand, false, steps, warmup)?]),
         "grasp-soft" => Ok(vec![grasp(hand, true, steps, warmup)?]),
+        "two-hands-sheet" => Ok(vec![two_hands_sheet(steps, warmup)?]),
         "sphere-plane" => sphere_plane(steps, warmup),
         other => Err(format!("unknown bench scene '{other}' (available: {})", SCENES.join(", "))),
     }
