@@ -24,6 +24,9 @@ pub(crate) struct ContactPart {
     pub jacobian_t: MatrixXx3<f64>,
     /// nv × 3: `A⁻¹ Jᵀ`.
     pub response: MatrixXx3<f64>,
+    /// The generalised coordinates the contact's Jacobian touches (a finger contact: the free
+    /// root and that finger's chain only), for `J v` without the zeros.
+    pub touched: Vec<usize>,
 }
 
 /// A contact ready for the solve.
@@ -110,7 +113,8 @@ pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[V
             x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-f.transpose() * skew(&(point - m.origin)) * sign));
             let jacobian_t = m.j6.transpose() * x.transpose();
             let response = &m.r6 * x.transpose();
-            parts.push(ContactPart { articulation: side.0, jacobian_t, response });
+            let touched = (0..jacobian_t.nrows()).filter(|&r| jacobian_t.row(r).iter().any(|x| *x != 0.0)).collect();
+            parts.push(ContactPart { articulation: side.0, jacobian_t, response, touched });
         }
         let mut w = Matrix3::zeros();
         for p in &parts {

@@ -17,9 +17,13 @@ const RESIDUAL_EVERY: usize = 4;
 fn contact_velocity(block: &ContactBlock, impulse: &Vector3<f64>, systems: &[VelocitySystem]) -> Vector3<f64> {
     let mut u = block.offset + block.pad_velocity + block.pad_self * impulse;
     for p in &block.parts {
+        // Only the coordinates of the touched body's chain (the tree's sparsity).
         let v = &systems[p.articulation].velocity;
-        for r in 0..3 {
-            u[r] += p.jacobian_t.column(r).dot(v);
+        for &k in &p.touched {
+            let vk = v[k];
+            u[0] += p.jacobian_t[(k, 0)] * vk;
+            u[1] += p.jacobian_t[(k, 1)] * vk;
+            u[2] += p.jacobian_t[(k, 2)] * vk;
         }
     }
     u
