@@ -26,7 +26,7 @@ pub enum ContactStatus {
 }
 
 /// Iterations of the sliding-direction fixed point.
-const SLIP_ITERATIONS: usize = 30;
+const SLIP_ITERATIONS: usize = 12;
 
 /// Solves one contact; `q` already has the normal bound subtracted from its normal component.
 /// `current` is the contact's impulse so far: when it slides, the solution nearest its sliding
@@ -130,37 +130,64 @@ impl Slip {
     }
 
     /// The root of the misalignment nearest the direction `hint` (or angle 0): brackets are
-    /// examined outwards from it, alternately on each side.
+    /// examined outwards from it, alternately on each side, then refined.
     fn angle_search(&self, hint: Option<Vector2<f64>>) -> Option<Vector3<f64>> {
         const SAMPLES: usize = 72;
         let step = std::f64::consts::TAU / SAMPLES as f64;
         let start = hint.map(|h| h[1].atan2(h[0])).unwrap_or(0.0);
         let g = |phi: f64| self.misalignment(phi).map(|(g, _)| g);
-        for k in 0..SAMPLES / 2 {
-            for (a, b) in [(start + k as f64 * step, start + (k + 1) as f64 * step), (start - (k + 1) as f64 * step, start - k as f64 * step)] {
-                let (Some(ga), Some(gb)) = (g(a), g(b)) else { continue };
-                if ga == 0.0 {
-                    return self.misalignment(a).map(|(_, p)| p);
-                }
-                if ga * gb < 0.0 {
-                    if let Some(p) = self.bisect(a, ga, b) {
-                        return Some(p);
+        let mut right = (start, g(start));
+        let mut left = right;
+        for k in 1..=SAMPLES / 2 {
+            for (side, phi) in [(&mut right, start + k as f64 * step), (&mut left, start - k as f64 * step)] {
+                let here = (phi, g(phi));
+                if let ((a, Some(ga)), (b, Some(gb))) = (*side, here) {
+                    if ga == 0.0 {
+                        return self.misalignment(a).map(|(_, p)| p);
+                    }
+                    if ga * gb < 0.0 {
+                        if let Some(p) = self.bisect(a, ga, b) {
+                            return Some(p);
+                        }
                     }
                 }
+                *side = here;
             }
         }
         None
     }
 
+    /// Refines a bracketed root by regula falsi with the Illinois modification (superlinear, and
+    /// never leaves the bracket).
     fn bisect(&self, mut a: f64, mut ga: f64, mut b: f64) -> Option<Vector3<f64>> {
+        let mut gb = self.misalignment(b)?.0;
+        let mut side = 0;
         for _ in 0..60 {
-            let m = 0.5 * (a + b);
-            let (gm, _) = self.misalignment(m)?;
+            let m = if (gb - ga).abs() > 0.0 { (a * gb - b * ga) / (gb - ga) } else { 0.5 * (a + b) };
+            let Some((gm, _)) = self.misalignment(m) else {
+                // Outside the admissible set (normal impulse not positive): halve instead.
+                let m = 0.5 * (a + b);
+                let (gm, _) = self.misalignment(m)?;
+                if (gm < 0.0) == (ga < 0.0) { a = m; ga = gm; } else { b = m; gb = gm; }
+                continue;
+            };
+            if gm == 0.0 || (b - a).abs() < 1e-14 {
+                return self.misalignment(m).map(|(_, p)| p);
+            }
             if (gm < 0.0) == (ga < 0.0) {
                 a = m;
                 ga = gm;
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
             } else {
                 b = m;
+                gb = gm;
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
             }
         }
         self.misalignment(0.5 * (a + b)).map(|(_, p)| p)
