@@ -26,7 +26,7 @@ pub enum ContactStatus {
 }
 
 /// Iterations of the sliding-direction fixed point.
-const SLIP_ITERATIONS: usize = 12;
+const SLIP_ITERATIONS: usize = 30;
 
 /// Solves one contact; `q` already has the normal bound subtracted from its normal component.
 /// `current` is the contact's impulse so far: when it slides, the solution nearest its sliding
