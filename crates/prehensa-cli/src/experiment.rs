@@ -238,12 +238,6 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         }
         Which::Incline { angle, mu, mu_dynamic, mass, duration, json } => {
             let friction = FrictionCoefficients { static_mu: mu, dynamic_mu: mu_dynamic.unwrap_or(mu) };
-            if !(friction.dynamic_mu <= friction.static_mu && friction.dynamic_mu >= 0.0) {
-                bail!("--mu-dynamic: expected 0 ≤ dynamic ≤ static ({mu}), got {}", friction.dynamic_mu);
-            }
-            if !(mass > 0.0 && duration > 0.0 && angle.is_finite() && (0.0..90.0).contains(&angle)) {
-                bail!("--angle in [0, 90) degrees, --mass and --duration positive");
-            }
             let r = Incline { angle: angle.to_radians(), friction, mass, duration, timestep: 1e-3 }.run()?;
             let out = serde_json::json!({
                 "experiment": "incline", "angle_deg": angle, "mu": mu, "mu_dynamic": friction.dynamic_mu, "mass_kg": mass,
@@ -277,9 +271,6 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         }
         Which::PowerGrasp { mass, mu, duration, rigid, json, hand } => {
             let hand = hand.build()?;
-            if !(mass > 0.0 && duration > 0.0) || mu.is_some_and(|m| !(m >= 0.0)) {
-                bail!("--mass and --duration must be positive, --mu ≥ 0");
-            }
             let r = PowerGrasp { mass, mu: mu.map(|m| (m, m)), duration, pads: !rigid, ..Default::default() }.run(&hand)?;
             let out = serde_json::json!({
                 "experiment": "power-grasp", "mass_kg": mass, "duration_s": duration, "pads": !rigid,
@@ -299,10 +290,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         }
         Which::FingerFlexion { finger, duration, json, hand } => {
             let hand = hand.build()?;
-            let Some(f) = prehensa_hand::Finger::parse(&finger).filter(|f| *f != prehensa_hand::Finger::Thumb) else { bail!("--finger: expected index, middle, ring or little, got '{finger}'") };
-            if !(duration > 0.0) {
-                bail!("--duration must be positive");
-            }
+            let Some(f) = prehensa_hand::Finger::parse(&finger) else { bail!("--finger: expected index, middle, ring or little, got '{finger}'") };
             let r = finger_flexion(&hand, f, duration)?;
             let out = serde_json::json!({
                 "experiment": "finger-flexion", "finger": finger, "pad_contacts": r.pad_contacts, "pad_force_n": r.pad_force,

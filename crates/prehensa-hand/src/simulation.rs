@@ -46,6 +46,9 @@ pub enum SimulationError {
     /// The body has no device.
     #[error("body '{0}' is not driven by a device")]
     NoDevice(String),
+    /// An experiment's setting out of range.
+    #[error("{0}")]
+    Setting(String),
     /// A hand's pads could not be built.
     #[error("pads of hand '{0}': {1}")]
     Pads(String, FemError),

@@ -903,12 +903,6 @@ fn hand_or_default(hand: Option<&PyHand>) -> std::borrow::Cow<'_, Hand> {
 #[pyo3(signature = (angle, mu, mass = 1.0, duration = 1.0, mu_dynamic = None, timestep = 1e-3))]
 fn incline<'py>(py: Python<'py>, angle: f64, mu: f64, mass: f64, duration: f64, mu_dynamic: Option<f64>, timestep: f64) -> PyResult<Bound<'py, PyDict>> {
     let friction = FrictionCoefficients { static_mu: mu, dynamic_mu: mu_dynamic.unwrap_or(mu) };
-    if !(friction.static_mu >= 0.0 && friction.dynamic_mu >= 0.0 && friction.dynamic_mu <= friction.static_mu) {
-        return Err(value_error(format!("mu, mu_dynamic: expected 0 ≤ mu_dynamic ≤ mu, got {mu} and {}", friction.dynamic_mu)));
-    }
-    if !(angle.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&angle)) || !(mass > 0.0) || !(duration > 0.0) {
-        return Err(value_error("angle: expected radians in [0, π/2); mass and duration positive"));
-    }
     let r = Incline { angle, friction, mass, duration, timestep }.run().map_err(value_error)?;
     let out = PyDict::new(py);
     out.set_item("sliding", r.sliding)?;
@@ -948,9 +942,6 @@ fn pinch<'py>(py: Python<'py>, mu: f64, grip_force: f64, mass: f64, duration: f6
 #[pyfunction]
 #[pyo3(signature = (mass = 0.3, mu = None, duration = 10.0, hand = None, pads = true))]
 fn power_grasp<'py>(py: Python<'py>, mass: f64, mu: Option<f64>, duration: f64, hand: Option<&PyHand>, pads: bool) -> PyResult<Bound<'py, PyDict>> {
-    if !(mass > 0.0 && duration > 0.0) || mu.is_some_and(|m| !(m >= 0.0)) {
-        return Err(value_error("mass and duration must be positive, mu ≥ 0"));
-    }
     let hand = hand_or_default(hand);
     let r = PowerGrasp { mass, mu: mu.map(|m| (m, m)), duration, pads, ..Default::default() }.run(&hand).map_err(value_error)?;
     let out = PyDict::new(py);
@@ -973,10 +964,7 @@ fn power_grasp<'py>(py: Python<'py>, mass: f64, mu: Option<f64>, duration: f64, 
 #[pyfunction]
 #[pyo3(signature = (finger = "index", duration = 1.0, hand = None))]
 fn finger_flexion<'py>(py: Python<'py>, finger: &str, duration: f64, hand: Option<&PyHand>) -> PyResult<Bound<'py, PyDict>> {
-    let f = Finger::parse(finger).filter(|f| *f != Finger::Thumb).ok_or_else(|| value_error(format!("finger: expected index, middle, ring or little, got '{finger}'")))?;
-    if !(duration > 0.0) {
-        return Err(value_error("duration must be positive"));
-    }
+    let f = Finger::parse(finger).ok_or_else(|| value_error(format!("finger: expected index, middle, ring or little, got '{finger}'")))?;
     let hand = hand_or_default(hand);
     let r = hand_finger_flexion(&hand, f, duration).map_err(value_error)?;
     let out = PyDict::new(py);

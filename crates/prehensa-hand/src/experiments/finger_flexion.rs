@@ -40,6 +40,12 @@ pub struct FingerFlexionResult {
 
 /// Closes `finger` (not the thumb) over `duration` s to 95 % of its flexion limits and holds 0.5 s.
 pub fn finger_flexion(hand: &Hand, finger: Finger, duration: f64) -> Result<FingerFlexionResult, SimulationError> {
+    if finger == Finger::Thumb {
+        return Err(SimulationError::Setting("finger flexion: expected index, middle, ring or little (the thumb has no MCP–PIP–DIP chain)".into()));
+    }
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(SimulationError::Setting(format!("finger flexion: duration must be positive, got {duration} s")));
+    }
     let mut scene = Scene::new();
     scene.add_hand("hand", hand.clone(), FingerControl::JointPd, 1.0, 1.0, Pose::from_translation(Vector3::new(0.0, 0.0, 1.0)));
     scene.gravity = Vector3::zeros();

@@ -105,7 +105,8 @@ fn grasp_posture(hand: &Hand) -> Vec<f64> {
 impl PowerGrasp {
     /// The scene: the hand palm down with the cylinder (axis across the fingers) under its palm
     /// pads, resting on two supports beyond the hand's width.
-    pub fn scene(&self, hand: &Hand) -> Scene {
+    pub fn scene(&self, hand: &Hand) -> Result<Scene, SimulationError> {
+        self.check()?;
         let mut scene = Scene { timestep: self.timestep, ..Scene::new() };
         let palm = Pose::from_translation(Vector3::new(0.0, 0.0, 0.3));
         scene.add_hand("hand", hand.clone(), FingerControl::JointPd, self.gain_scale, self.gain_scale, palm);
@@ -129,15 +130,28 @@ impl PowerGrasp {
             scene.add_fixed(SceneFixed { name: format!("stop_{name}"), shape: Shape::Box { half_extents: stop * 0.5 }, pose: Pose::from_translation(at), material: "steel".into() });
         }
         if let Some((s, d)) = self.mu {
-            scene.friction.set("skin", "steel", prehensa_sim::friction::FrictionCoefficients { static_mu: s, dynamic_mu: d }).expect("checked by the caller");
+            scene.friction.set("skin", "steel", prehensa_sim::friction::FrictionCoefficients { static_mu: s, dynamic_mu: d }).map_err(|e| SimulationError::Setting(format!("power grasp: mu: {e}")))?;
         }
-        scene
+        Ok(scene)
+    }
+
+    /// Refuses settings out of range, naming them.
+    fn check(&self) -> Result<(), SimulationError> {
+        for (name, v) in [("mass", self.mass), ("radius", self.radius), ("length", self.length), ("duration", self.duration), ("gain_scale", self.gain_scale)] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(SimulationError::Setting(format!("power grasp: {name} must be positive and finite, got {v}")));
+            }
+        }
+        if !(1e-4..=1e-2).contains(&self.timestep) {
+            return Err(SimulationError::Setting(format!("power grasp: timestep {} s is outside 1e-4 … 1e-2 s", self.timestep)));
+        }
+        Ok(())
     }
 
     /// The simulation after the close and lift phases: the cylinder in the hand, ready to hold
     /// (the benchmark scenes `grasp-soft` and `grasp-rigid` start here).
     pub fn grasped(&self, hand: &Hand) -> Result<(Scene, Simulation), SimulationError> {
-        let scene = self.scene(hand);
+        let scene = self.scene(hand)?;
         let mut sim = Simulation::new(&scene)?;
         let h = self.timestep;
         let steps = |t: f64| (t / h).round() as usize;

@@ -25,6 +25,17 @@ pub struct Incline {
     pub timestep: f64,
 }
 
+/// A refused or failed incline.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum InclineError {
+    /// A setting out of range.
+    #[error("incline: {0}")]
+    Setting(String),
+    /// The model could not be built.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
 /// What the block did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InclineResult {
@@ -59,7 +70,17 @@ fn rigid(name: &str, shape: Shape, inertia: Inertia, material: &str) -> MultiBod
 
 impl Incline {
     /// Runs the experiment: a 10 × 10 × 2 cm block released at rest on the slope.
-    pub fn run(&self) -> Result<InclineResult, ModelError> {
+    pub fn run(&self) -> Result<InclineResult, InclineError> {
+        let f = self.friction;
+        if !(f.static_mu.is_finite() && f.dynamic_mu >= 0.0 && f.dynamic_mu <= f.static_mu) {
+            return Err(InclineError::Setting(format!("mu, mu_dynamic: expected 0 ≤ mu_dynamic ≤ mu, got {} and {}", f.static_mu, f.dynamic_mu)));
+        }
+        if !(self.angle.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&self.angle)) {
+            return Err(InclineError::Setting(format!("angle: expected radians in [0, π/2), got {}", self.angle)));
+        }
+        if !(self.mass > 0.0 && self.mass.is_finite() && self.duration > 0.0 && self.duration.is_finite()) {
+            return Err(InclineError::Setting(format!("mass and duration: expected positive values, got {} kg and {} s", self.mass, self.duration)));
+        }
         let half = Vector3::new(0.05, 0.05, 0.01);
         let tilt = rotation_about_axis(&Vector3::y(), self.angle);
         let options = StepOptions { timestep: self.timestep, ..Default::default() };
