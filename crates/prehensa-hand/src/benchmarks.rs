@@ -105,6 +105,18 @@ impl Collector {
     }
 }
 
+/// Runs `warmup + steps` steps (`step(k)` does step k) and collects the last `steps` reports.
+fn collect(warmup: usize, steps: usize, mut step: impl FnMut(usize) -> Result<StepReport, String>) -> Result<Collector, String> {
+    let mut out = Collector::default();
+    for k in 0..warmup + steps {
+        let r = step(k)?;
+        if k >= warmup {
+            out.add(&r);
+        }
+    }
+    Ok(out)
+}
+
 fn pad_tets(sim: &Simulation, hand: &Hand) -> usize {
     if sim.model().pads.is_empty() {
         return 0;
@@ -120,8 +132,7 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
     scene.add_hand("hand", hand.clone(), FingerControl::JointPd, 1.0, 1.0, palm0);
     let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
     let limits = hand.joint_limits();
-    let mut out = Collector::default();
-    for k in 0..warmup + steps {
+    let out = collect(warmup, steps, |k| {
         let t = k as f64 * scene.timestep;
         let w = 2.0 * std::f64::consts::PI * 2.0;
         let offset = Vector3::new(0.05 * (w * t).sin(), 0.05 * (w * t).cos(), 0.02 * (2.0 * w * t).sin());
@@ -132,11 +143,8 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
         let s = 0.175 - 0.175 * (w * t).cos();
         let q: Vec<f64> = limits.iter().map(|(lo, hi)| { let rest = 0.0_f64.clamp(*lo, *hi); rest + s * (hi - rest) }).collect();
         sim.set_hand_target("hand", Some(pose), Some(twist), Some(&q), None).map_err(|e| e.to_string())?;
-        let r = sim.step();
-        if k >= warmup {
-            out.add(&r);
-        }
-    }
+        Ok(sim.step())
+    })?;
     let tets = pad_tets(&sim, hand);
     Ok(out.finish("hand-free".into(), tets))
 }
@@ -145,13 +153,7 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
 fn grasp(hand: &Hand, pads: bool, steps: usize, warmup: usize) -> Result<SceneBench, String> {
     let experiment = PowerGrasp { pads, ..Default::default() };
     let (_, mut sim) = experiment.grasped(hand).map_err(|e| e.to_string())?;
-    let mut out = Collector::default();
-    for k in 0..warmup + steps {
-        let r = sim.step();
-        if k >= warmup {
-            out.add(&r);
-        }
-    }
+    let out = collect(warmup, steps, |_| Ok(sim.step()))?;
     let tets = pad_tets(&sim, hand);
     Ok(out.finish(if pads { "grasp-soft" } else { "grasp-rigid" }.into(), tets))
 }
@@ -194,14 +196,7 @@ fn two_hands_sheet(steps: usize, warmup: usize) -> Result<SceneBench, String> {
     for name in ["right", "left"] {
         sim.place_hand(name, &q).map_err(|e| e.to_string())?;
     }
-    let mut out = Collector::default();
-    let settle = warmup.max(1500);
-    for k in 0..settle + steps {
-        let r = sim.step();
-        if k >= settle {
-            out.add(&r);
-        }
-    }
+    let out = collect(warmup.max(1500), steps, |_| Ok(sim.step()))?;
     let (sheet, _) = sim.body_state("sheet").map_err(|e| e.to_string())?;
     if (sheet.translation[2] - sheet_z).abs() > 0.02 {
         return Err(format!("two-hands-sheet: the sheet did not stay on the hands (moved {:.3} m)", sheet.translation[2] - sheet_z));
@@ -249,14 +244,8 @@ fn sphere_plane(steps: usize, warmup: usize) -> Result<Vec<SceneBench>, String> 
             let start = Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, -zmin), Vector3::new(0.05, 0.03, 0.0));
             let mut state = State::new(&model, &[Pose::identity(), start]);
             state.articulations[1].v[0] = 0.01;
-            let mut c = Collector::default();
             let inputs = Inputs { actuation: vec![] };
-            for k in 0..warmup.max(500) + steps {
-                let r = step(&model, &mut state, &inputs);
-                if k >= warmup.max(500) {
-                    c.add(&r);
-                }
-            }
+            let c = collect(warmup.max(500), steps, |_| Ok(step(&model, &mut state, &inputs)))?;
             let pressing = (c.pressing as f64 / c.totals.len().max(1) as f64).round() as usize;
             out.push(c.finish(format!("sphere-plane/{pressing}/mu{mu}"), mesh.tets().len()));
         }
