@@ -57,15 +57,34 @@ fn parry_pose(shape: &Shape, pose: &Pose) -> PPose {
     }
 }
 
+/// A shape placed in the world, converted once for parry (a shape in several pairs of a step is
+/// converted once, not per pair).
+pub struct PlacedParry {
+    shape: Box<dyn parry3d_f64::shape::Shape>,
+    pose: PPose,
+}
+
+impl PlacedParry {
+    /// Converts a placed shape.
+    pub fn new(shape: &Shape, pose: &Pose) -> PlacedParry {
+        PlacedParry { shape: to_parry_shape(shape), pose: parry_pose(shape, pose) }
+    }
+}
+
 /// Appends the contacts of two placed shapes closer than `margin` to `out`; returns whether
 /// parry supports the pair (two half-spaces, for one, it does not).
 pub fn rigid_contacts(a: (&Shape, &Pose), b: (&Shape, &Pose), margin: f64, out: &mut Vec<RigidContact>) -> bool {
-    let (pa, pb) = (parry_pose(a.0, a.1), parry_pose(b.0, b.1));
-    let (ga, gb) = (to_parry_shape(a.0), to_parry_shape(b.0));
+    rigid_contacts_placed(&PlacedParry::new(a.0, a.1), &PlacedParry::new(b.0, b.1), margin, out)
+}
+
+/// [`rigid_contacts`] on shapes already converted.
+pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, out: &mut Vec<RigidContact>) -> bool {
+    let (pa, pb) = (a.pose, b.pose);
+    let (ga, gb) = (&*a.shape, &*b.shape);
     let pos12 = pa.inv_mul(&pb);
     let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
     let mut workspace = None;
-    if DefaultQueryDispatcher.contact_manifolds(&pos12, &*ga, &*gb, margin, &mut manifolds, &mut workspace).is_err() {
+    if DefaultQueryDispatcher.contact_manifolds(&pos12, ga, gb, margin, &mut manifolds, &mut workspace).is_err() {
         return false;
     }
     for m in &manifolds {

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::ContactKey;
 use crate::collision::narrow::{reduce_contacts, shape_bounds, NodeContact};
-use crate::collision::rigid::{rigid_contacts, RigidContact};
+use crate::collision::rigid::{rigid_contacts_placed, PlacedParry, RigidContact};
 use crate::collision::{tangents, Aabb};
 use crate::friction::FrictionCoefficients;
 use crate::kinematics::{forward_kinematics_into, KinematicsState};
@@ -110,13 +110,20 @@ pub(crate) fn detect(model: &Model, state: &State, poses: &Poses, shapes: &[Plac
     let nv = |a: usize| model.articulations[a].nv();
     out.clear();
     let mut rigid: Vec<RigidContact> = Vec::new();
+    // Each shape converted for parry on its first pair of the step.
+    let mut converted: Vec<Option<PlacedParry>> = (0..shapes.len()).map(|_| None).collect();
     for (i, sa) in shapes.iter().enumerate() {
-        for sb in &shapes[i + 1..] {
+        for (j, sb) in shapes.iter().enumerate().skip(i + 1) {
             if sa.articulation == sb.articulation || nv(sa.articulation) + nv(sb.articulation) == 0 || !sa.bounds.inflated(margin).overlaps(&sb.bounds) {
                 continue;
             }
             rigid.clear();
-            rigid_contacts((sa.shape, &sa.pose), (sb.shape, &sb.pose), margin, &mut rigid);
+            for (k, s) in [(i, sa), (j, sb)] {
+                converted[k].get_or_insert_with(|| PlacedParry::new(s.shape, &s.pose));
+            }
+            if let (Some(pa), Some(pb)) = (&converted[i], &converted[j]) {
+                rigid_contacts_placed(pa, pb, margin, &mut rigid);
+            }
             let friction = model.friction.get(sa.material, sb.material);
             for c in &rigid {
                 out.push(ContactPoint {
