@@ -184,29 +184,19 @@ impl HandCollider {
     /// Contacts of pad `a`'s surface nodes within `margin` of pad `b`'s skin.
     fn pad_on_pad(&self, a: usize, b: usize, margin: f64, out: &mut Vec<NodeContact>) {
         let surface = &self.surfaces[a];
-        let mut near = Vec::new();
-        surface.nodes_in(&self.boxes[b].inflated(margin), &mut near);
-        near.sort_unstable();
-        let to_b = self.link_poses[b].inverse();
-        for k in near {
-            let p = &surface.positions[k];
-            let local = to_b.transform_point(p);
-            if self.grids[b].lower_bound(&local) > margin {
-                continue;
+        let pose_b = self.link_poses[b];
+        // Look MAX_DEPTH deep so that a node already inside the other pad is still found.
+        surface.near_skin(&self.boxes[b].inflated(margin), &pose_b, &self.skins[b], &self.grids[b], margin, margin.max(0.0) + MAX_DEPTH, |_| true, |k, gap, point, normal, triangle| {
+            if gap <= margin {
+                let (point, normal) = (pose_b.transform_point(&point), pose_b.rotation * normal);
+                out.push(NodeContact {
+                    id: ContactId { pad: a as u32, node: surface.nodes[k] as u32, body: PAD_BODY_BASE + b as u32, geometry: triangle as u32 },
+                    point,
+                    normal,
+                    tangents: tangents(&normal),
+                    gap,
+                });
             }
-            // Look MAX_DEPTH deep so that a node already inside the other pad is still found.
-            if let Some((gap, point, normal, triangle)) = self.skins[b].signed_distance(&local, margin.max(0.0) + MAX_DEPTH) {
-                if gap <= margin {
-                    let (point, normal) = (self.link_poses[b].transform_point(&point), self.link_poses[b].rotation * normal);
-                    out.push(NodeContact {
-                        id: ContactId { pad: a as u32, node: surface.nodes[k] as u32, body: PAD_BODY_BASE + b as u32, geometry: triangle as u32 },
-                        point,
-                        normal,
-                        tangents: tangents(&normal),
-                        gap,
-                    });
-                }
-            }
-        }
+        });
     }
 }

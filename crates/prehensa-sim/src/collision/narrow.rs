@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 
 use super::bvh::Bvh;
 use super::sdf::{signed_distance_placed, tangents};
-use super::trimesh::TriMesh;
+use super::trimesh::{DistanceGrid, TriMesh};
 use super::volumes::Aabb;
 use crate::multibody::Shape;
 use crate::se3::Pose;
@@ -121,6 +121,30 @@ impl PadSurface {
                         gap,
                     });
                 }
+            }
+        }
+    }
+}
+
+impl PadSurface {
+    /// The nodes near another pad's skin. `skin` is at rest in its own frame, placed in the
+    /// world at `skin_pose`; every node inside `region` that `keep` accepts and whose sampled
+    /// distance (`grid`) may be within `cull` is searched up to `limit` (deep enough to find a
+    /// node already inside), and `found(k, gap, point, normal, triangle)` gets it, point and
+    /// normal in the skin's frame.
+    #[allow(clippy::too_many_arguments)]
+    pub fn near_skin(&self, region: &Aabb, skin_pose: &Pose, skin: &TriMesh, grid: &DistanceGrid, cull: f64, limit: f64, keep: impl Fn(usize) -> bool, mut found: impl FnMut(usize, f64, Vector3<f64>, Vector3<f64>, usize)) {
+        let mut near = Vec::new();
+        self.nodes_in(region, &mut near);
+        near.sort_unstable();
+        let to_skin = skin_pose.inverse();
+        for k in near.into_iter().filter(|&k| keep(k)) {
+            let local = to_skin.transform_point(&self.positions[k]);
+            if grid.lower_bound(&local) > cull {
+                continue;
+            }
+            if let Some((gap, point, normal, triangle)) = skin.signed_distance(&local, limit) {
+                found(k, gap, point, normal, triangle);
             }
         }
     }

@@ -182,7 +182,6 @@ fn pad_on_pad(model: &Model, state: &State, poses: &Poses, out: &mut Vec<Contact
     let margin = model.options.contact.margin;
     // Deep enough to still find a node that has already sunk into the other pad.
     let depth = margin.max(0.0) + 5e-3;
-    let mut near = Vec::new();
     for (a, pa) in model.pads.iter().enumerate() {
         let box_a = state.pads[a].surface.bounds();
         for (b, pb) in model.pads.iter().enumerate() {
@@ -198,29 +197,19 @@ fn pad_on_pad(model: &Model, state: &State, poses: &Poses, out: &mut Vec<Contact
                 continue;
             }
             let pose_b = poses.world[pb.articulation][pb.body];
-            let to_b = pose_b.inverse();
-            near.clear();
-            state.pads[a].surface.nodes_in(&box_b.inflated(margin), &mut near);
-            near.sort_unstable();
-            for &k in &near {
-                // A node fixed to its bone is bone, not pad: bone against bone across a joint is
-                // the joint's business.
-                if pa.free_index[k].is_none() {
-                    continue;
-                }
-                let p = state.pads[a].surface.positions[k];
-                let local = to_b.transform_point(&p);
-                if pb.skin_grid.lower_bound(&local) > margin + depth {
-                    continue;
-                }
-                let Some((gap_rest, point, normal, triangle)) = pb.skin.signed_distance(&local, depth) else { continue };
+            let surface = &state.pads[a].surface;
+            // The other pad's deformation can close a gap: cull with that slack.
+            // A node fixed to its bone is bone, not pad: bone against bone across a joint is the
+            // joint's business, so only free nodes are tested.
+            let free = |k: usize| pa.free_index[k].is_some();
+            surface.near_skin(&box_b.inflated(margin), &pose_b, &pb.skin, &pb.skin_grid, margin + depth, depth, free, |k, gap_rest, point, normal, triangle| {
                 // The other pad's deformation at the skin vertex nearest the contact point.
                 let tri = pb.skin.triangles()[triangle];
                 let kb = *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
                 let moved = state.pads[b].displacement[kb];
                 let gap = gap_rest - normal.dot(&moved);
                 if gap > margin {
-                    continue;
+                    return;
                 }
                 let normal_w = pose_b.rotation * normal;
                 out.push(ContactPoint {
@@ -229,14 +218,14 @@ fn pad_on_pad(model: &Model, state: &State, poses: &Poses, out: &mut Vec<Contact
                     b: (pb.articulation, pb.body),
                     pad: Some((a, k)),
                     other_pad: Some((b, kb)),
-                    point_a: p,
+                    point_a: surface.positions[k],
                     point_b: pose_b.transform_point(&(point + moved)),
                     normal: normal_w,
                     tangents: tangents(&normal_w),
                     gap,
                     friction: model.friction.get(&pa.material, &pb.material),
                 });
-            }
+            });
         }
     }
 }
