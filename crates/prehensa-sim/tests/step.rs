@@ -196,3 +196,38 @@ fn a_sphere_rests_on_a_box_with_its_weight_as_contact_force() {
     assert!((c.force - 2.0 * 9.81).abs() < 1e-6, "contact force {} N", c.force);
     assert!(report.fallbacks.is_empty());
 }
+
+#[test]
+fn a_solve_stopped_at_its_cap_is_reported_unconverged() {
+    // A tilted box landing on a plane, corner first and sliding, is not solved in one sweep to
+    // 1e-12 m/s:
+    // the step still applies the (feasible) impulses, and says the solve did not converge.
+    let ground = shape_body("ground", prehensa_sim::Shape::HalfSpace, 0.0);
+    let half = Vector3::new(0.05, 0.03, 0.02);
+    let cube = MultiBody::new("cube", vec![Body {
+        name: "cube".into(),
+        parent: None,
+        joint: Joint { name: "cube_root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
+        inertia: Inertia::solid_box(1000.0, 2.0 * half, Vector3::zeros()),
+        geometries: vec![prehensa_sim::Geometry { name: "cube_shape".into(), shape: prehensa_sim::Shape::Box { half_extents: half }, pose: Pose::identity(), material: "steel".into() }],
+    }])
+    .unwrap();
+    let mut options = StepOptions::default();
+    options.contact.max_sweeps = 1;
+    options.contact.tolerance = 1e-12;
+    let model = Model::new(
+        vec![
+            ArticulationModel { name: "ground".into(), body: ground, base: Base::Fixed, joint_damping: vec![] },
+            ArticulationModel { name: "cube".into(), body: cube, base: Base::Free, joint_damping: vec![] },
+        ],
+        options,
+    )
+    .unwrap();
+    let tilted = Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, 0.0215), Vector3::new(0.02, -0.03, 0.0));
+    let mut state = State::new(&model, &[Pose::identity(), tilted]);
+    state.articulations[1].v[2] = -0.5;
+    let report = step(&model, &mut state, &Inputs { actuation: vec![] });
+    assert!(report.contacts.iter().any(|c| c.force > 0.0), "{:?}", report.contacts);
+    assert!(!report.solver.converged && report.solver.residual > 1e-12, "{:?}", report.solver);
+    assert!(report.fallbacks.is_empty());
+}
