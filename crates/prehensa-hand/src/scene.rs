@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 use prehensa_sim::config::{ConfigError, Problem, Reader};
 use prehensa_sim::coupling::SpatialSpring;
 use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
+use prehensa_sim::collision::MeshShape;
 use prehensa_sim::{Inertia, Pose, Shape};
 use toml::{Table, Value};
 
@@ -37,7 +38,7 @@ pub struct SceneHand {
 }
 
 /// A rigid body's shape and size.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum BodyShape {
     /// Box of full extents, metres.
     Box(Vector3<f64>),
@@ -45,15 +46,18 @@ pub enum BodyShape {
     Sphere(f64),
     /// Solid cylinder along the body's x axis, centred: radius and full length, metres.
     Cylinder(f64, f64),
+    /// A closed triangle mesh in the body frame (a bent sheet, a tool); uniform density.
+    Mesh(MeshShape),
 }
 
 impl BodyShape {
     /// The engine shape.
-    pub fn shape(self) -> Shape {
+    pub fn shape(&self) -> Shape {
         match self {
             BodyShape::Box(size) => Shape::Box { half_extents: size * 0.5 },
-            BodyShape::Sphere(radius) => Shape::Sphere { radius },
-            BodyShape::Cylinder(radius, length) => Shape::Cylinder { radius, half_length: 0.5 * length },
+            BodyShape::Sphere(radius) => Shape::Sphere { radius: *radius },
+            BodyShape::Cylinder(radius, length) => Shape::Cylinder { radius: *radius, half_length: 0.5 * length },
+            BodyShape::Mesh(m) => Shape::Mesh(m.clone()),
         }
     }
 }
@@ -262,29 +266,16 @@ impl Scene {
                 }
             }
         }
-        let body_keys = ["name", "shape", "size_m", "radius_m", "length_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
+        let body_keys = ["name", "shape", "size_m", "radius_m", "length_m", "file", "scale", "profile_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
         for (p, t) in entries(&mut r, &root, "body") {
             r.unknown_keys(t, &p, &body_keys);
             let name = r.string(t, &p, "name");
-            let shape = r.string(t, &p, "shape").and_then(|s| match s.as_str() {
-                "box" => r.numbers::<3>(t, &p, "size_m").and_then(|v| {
-                    if v.iter().all(|x| *x > 0.0) {
-                        Some(BodyShape::Box(Vector3::from(v)))
-                    } else {
-                        r.problem(&format!("{p}.size_m"), format!("expected three positive sizes in m, got {v:?}"));
-                        None
-                    }
-                }),
-                "sphere" => r.positive(t, &p, "radius_m", "radius in m").map(BodyShape::Sphere),
-                "cylinder" => {
-                    let radius = r.positive(t, &p, "radius_m", "radius in m");
-                    let length = r.positive(t, &p, "length_m", "length in m");
-                    radius.zip(length).map(|(a, l)| BodyShape::Cylinder(a, l))
-                }
-                other => {
-                    r.problem(&format!("{p}.shape"), format!("expected \"box\", \"sphere\" or \"cylinder\", got \"{other}\""));
-                    None
-                }
+            let shape = read_shape(&mut r, t, &p, folder, &["box", "sphere", "cylinder", "mesh", "prism"]).map(|s| match s {
+                Shape::Box { half_extents } => BodyShape::Box(half_extents * 2.0),
+                Shape::Sphere { radius } => BodyShape::Sphere(radius),
+                Shape::Cylinder { radius, half_length } => BodyShape::Cylinder(radius, 2.0 * half_length),
+                Shape::Mesh(m) => BodyShape::Mesh(m),
+                Shape::HalfSpace | Shape::Capsule { .. } => unreachable!("not offered for bodies"),
             });
             let mass = r.positive(t, &p, "mass_kg", "mass in kg");
             let pose = pose_from(&mut r, t, &p, "position_m", "rpy_deg");
@@ -298,36 +289,16 @@ impl Scene {
             };
             let material = if t.contains_key("material") { r.string(t, &p, "material") } else { Some("steel".to_string()) };
             if let (Some(name), Some(shape), Some(mass), Some(pose), Some(device), Some(material)) = (name, shape, mass, pose, device, material) {
-                let inertia = shape_inertia(shape, mass);
+                let inertia = shape_inertia(&shape, mass);
                 let device = device.map(|_| DeviceCoupling::virtuose(mass, inertia.inertia.trace() / 3.0, scene.timestep));
                 scene.add_body(SceneBody { name, shape, mass, pose, device, material });
             }
         }
-        let fixed_keys = ["name", "shape", "size_m", "radius_m", "length_m", "position_m", "rpy_deg", "material"];
+        let fixed_keys = ["name", "shape", "size_m", "radius_m", "length_m", "file", "scale", "profile_m", "position_m", "rpy_deg", "material"];
         for (p, t) in entries(&mut r, &root, "fixed") {
             r.unknown_keys(t, &p, &fixed_keys);
             let name = r.string(t, &p, "name");
-            let shape = r.string(t, &p, "shape").and_then(|s| match s.as_str() {
-                "plane" => Some(Shape::HalfSpace),
-                "box" => r.numbers::<3>(t, &p, "size_m").and_then(|v| {
-                    if v.iter().all(|x| *x > 0.0) {
-                        Some(Shape::Box { half_extents: Vector3::from(v) * 0.5 })
-                    } else {
-                        r.problem(&format!("{p}.size_m"), format!("expected three positive sizes in m, got {v:?}"));
-                        None
-                    }
-                }),
-                "sphere" => r.positive(t, &p, "radius_m", "radius in m").map(|radius| Shape::Sphere { radius }),
-                "cylinder" | "capsule" => {
-                    let radius = r.positive(t, &p, "radius_m", "radius in m");
-                    let length = r.positive(t, &p, "length_m", "length in m");
-                    radius.zip(length).map(|(radius, l)| if s == "cylinder" { Shape::Cylinder { radius, half_length: 0.5 * l } } else { Shape::Capsule { radius, half_length: 0.5 * l } })
-                }
-                other => {
-                    r.problem(&format!("{p}.shape"), format!("expected \"plane\", \"box\", \"sphere\", \"cylinder\" or \"capsule\", got \"{other}\""));
-                    None
-                }
-            });
+            let shape = read_shape(&mut r, t, &p, folder, &["plane", "box", "sphere", "cylinder", "capsule", "mesh", "prism"]);
             let pose = pose_from(&mut r, t, &p, "position_m", "rpy_deg");
             let material = if t.contains_key("material") { r.string(t, &p, "material") } else { Some("steel".to_string()) };
             if let (Some(name), Some(shape), Some(pose), Some(material)) = (name, shape, pose, material) {
@@ -358,15 +329,85 @@ impl Scene {
     }
 }
 
-/// Mass properties of a solid body of that shape and mass, centred at its frame origin.
-pub fn shape_inertia(shape: BodyShape, mass: f64) -> Inertia {
-    match shape {
+/// Mass properties of a solid body of that shape and mass (primitives centred at the frame
+/// origin; a mesh where its solid puts them).
+pub fn shape_inertia(shape: &BodyShape, mass: f64) -> Inertia {
+    match *shape {
         BodyShape::Box(size) => Inertia::solid_box(mass / (size[0] * size[1] * size[2]), size, Vector3::zeros()),
         BodyShape::Sphere(radius) => Inertia::solid_sphere(mass, radius),
+        BodyShape::Mesh(ref m) => {
+            let (mass, com, inertia) = m.mass_properties(mass / m.volume());
+            Inertia { mass, com, inertia }
+        }
         BodyShape::Cylinder(radius, length) => {
             let axial = 0.5 * mass * radius * radius;
             let across = mass * (3.0 * radius * radius + length * length) / 12.0;
             Inertia { mass, com: Vector3::zeros(), inertia: nalgebra::Matrix3::from_diagonal(&Vector3::new(axial, across, across)) }
+        }
+    }
+}
+
+/// The `shape` of a body or fixed entry and its size keys, `allowed` naming the shapes offered:
+/// `plane`; `box` (`size_m`); `sphere` (`radius_m`); `cylinder`, `capsule` (`radius_m`,
+/// `length_m`, along x); `mesh` (`file`, .obj or .stl relative to the scene, `scale` to metres,
+/// default 1); `prism` (`profile_m`, a polygon of [y, z] points extruded along x over `length_m`).
+fn read_shape(r: &mut Reader, t: &Table, p: &str, folder: &Path, allowed: &[&str]) -> Option<Shape> {
+    let kind = r.string(t, p, "shape")?;
+    if !allowed.contains(&kind.as_str()) {
+        r.problem(&format!("{p}.shape"), format!("expected one of {}, got \"{kind}\"", allowed.iter().map(|a| format!("\"{a}\"")).collect::<Vec<_>>().join(", ")));
+        return None;
+    }
+    match kind.as_str() {
+        "plane" => Some(Shape::HalfSpace),
+        "box" => r.numbers::<3>(t, p, "size_m").and_then(|v| {
+            if v.iter().all(|x| *x > 0.0) {
+                Some(Shape::Box { half_extents: Vector3::from(v) * 0.5 })
+            } else {
+                r.problem(&format!("{p}.size_m"), format!("expected three positive sizes in m, got {v:?}"));
+                None
+            }
+        }),
+        "sphere" => r.positive(t, p, "radius_m", "radius in m").map(|radius| Shape::Sphere { radius }),
+        "cylinder" | "capsule" => {
+            let radius = r.positive(t, p, "radius_m", "radius in m");
+            let length = r.positive(t, p, "length_m", "length in m");
+            radius.zip(length).map(|(radius, l)| if kind == "cylinder" { Shape::Cylinder { radius, half_length: 0.5 * l } } else { Shape::Capsule { radius, half_length: 0.5 * l } })
+        }
+        "mesh" => {
+            let file = r.string(t, p, "file")?;
+            let scale = r.positive_or(t, p, "scale", "scale to metres", 1.0)?;
+            match prehensa_sim::collision::mesh_io::load_mesh(&folder.join(&file), scale) {
+                Ok(m) => Some(Shape::Mesh(m)),
+                Err(e) => {
+                    r.problem(&format!("{p}.file"), e.to_string());
+                    None
+                }
+            }
+        }
+        _ => {
+            let length = r.positive(t, p, "length_m", "length in m");
+            let profile = match t.get("profile_m") {
+                Some(Value::Array(points)) => points
+                    .iter()
+                    .map(|pt| match pt {
+                        Value::Array(yz) if yz.len() == 2 => Some([Reader::as_number(&yz[0])?, Reader::as_number(&yz[1])?]),
+                        _ => None,
+                    })
+                    .collect::<Option<Vec<[f64; 2]>>>(),
+                _ => None,
+            };
+            let Some(profile) = profile else {
+                r.problem(&format!("{p}.profile_m"), "expected an array of [y, z] points in m");
+                return None;
+            };
+            let length = length?;
+            match MeshShape::prism(p, &profile, length) {
+                Ok(m) => Some(Shape::Mesh(m)),
+                Err(e) => {
+                    r.problem(&format!("{p}.profile_m"), e.what);
+                    None
+                }
+            }
         }
     }
 }

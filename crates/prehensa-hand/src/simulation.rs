@@ -95,7 +95,7 @@ pub struct HandState {
     pub v: Vec<f64>,
 }
 
-fn body_multibody(name: &str, shape: BodyShape, mass: f64, material: &str) -> MultiBody {
+fn body_multibody(name: &str, shape: &BodyShape, mass: f64, material: &str) -> MultiBody {
     let geometry = shape.shape();
     MultiBody::new(name, vec![Body {
         name: name.into(),
@@ -133,7 +133,7 @@ impl Simulation {
         }
         let mut bodies = Vec::new();
         for b in &scene.bodies {
-            articulations.push(ArticulationModel { name: b.name.clone(), body: body_multibody(&b.name, b.shape, b.mass, &b.material), base: Base::Free, joint_damping: vec![] });
+            articulations.push(ArticulationModel { name: b.name.clone(), body: body_multibody(&b.name, &b.shape, b.mass, &b.material), base: Base::Free, joint_damping: vec![] });
             poses.push(b.pose);
             bodies.push(SimBody {
                 name: b.name.clone(),
@@ -147,7 +147,7 @@ impl Simulation {
         }
         if !scene.fixed.is_empty() {
             // Every fixed shape on one welded body.
-            let geometries = scene.fixed.iter().map(|f| Geometry { name: f.name.clone(), shape: f.shape, pose: f.pose, material: f.material.clone() }).collect();
+            let geometries = scene.fixed.iter().map(|f| Geometry { name: f.name.clone(), shape: f.shape.clone(), pose: f.pose, material: f.material.clone() }).collect();
             let world = MultiBody::new(WORLD, vec![Body { name: WORLD.into(), parent: None, joint: Joint { name: format!("{WORLD}_weld"), kind: JointKind::Fixed, placement: Pose::identity() }, inertia: Inertia::zero(), geometries }])
                 .map_err(|e| SimulationError::Model(ModelError::Contact(e.to_string())))?;
             articulations.push(ArticulationModel { name: WORLD.into(), body: world, base: Base::Fixed, joint_damping: vec![] });
@@ -351,7 +351,7 @@ impl Simulation {
             .flat_map(|(i, b)| {
                 let st = &self.state.articulations[b.articulation];
                 let art = &self.model.articulations[b.articulation];
-                art.body.bodies()[0].geometries.iter().map(move |g| crate::collider::WorldShape { body: i as u32, shape: g.shape, pose: st.base_pose.compose(&g.pose) }).collect::<Vec<_>>()
+                art.body.bodies()[0].geometries.iter().map(move |g| crate::collider::WorldShape { body: i as u32, shape: g.shape.clone(), pose: st.base_pose.compose(&g.pose) }).collect::<Vec<_>>()
             })
             .collect();
         let mut out = Vec::new();

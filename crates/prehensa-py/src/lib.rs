@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use nalgebra::{Matrix4, Vector3, Vector6};
 use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use prehensa_hand::anatomy::FINGER_DOF;
 use prehensa_hand::model_file::write_hand_spec;
 use prehensa_hand::controllers::FingerControl;
@@ -28,6 +28,7 @@ use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
 use prehensa_sim::step::ContactStatus;
+use prehensa_sim::collision::MeshShape;
 use prehensa_sim::{Pose, Shape};
 use prehensa_sim::export::{to_mjcf, to_urdf};
 use pyo3::exceptions::PyValueError;
@@ -417,17 +418,21 @@ impl PyScene {
 
     /// Adds a fixed shape: `shape` 'plane' (the floor z ≤ 0 of `pose`), 'box' (full `size`, m),
     /// 'sphere' (`radius`), 'cylinder' or 'capsule' (`radius`, `length`, along the frame's x),
-    /// at `pose` (4×4, world), surface `material`.
-    #[pyo3(signature = (name, shape = "plane", size = None, radius = None, length = None, pose = None, material = "steel"))]
+    /// 'mesh' (a closed mesh from `file` (.obj/.stl, times `scale` to metres) or from `vertices`
+    /// (n×3, m) and `triangles` (m×3, outward)), 'prism' (`profile`, k×2 [y, z] m, extruded along
+    /// x over `length`), at `pose` (4×4, world), surface `material`.
+    #[pyo3(signature = (name, shape = "plane", size = None, radius = None, length = None, pose = None, material = "steel", file = None, scale = 1.0, vertices = None, triangles = None, profile = None))]
     #[allow(clippy::too_many_arguments)]
-    fn add_fixed(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, length: Option<f64>, pose: Option<&Bound<'_, PyAny>>, material: &str) -> PyResult<()> {
+    fn add_fixed(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, length: Option<f64>, pose: Option<&Bound<'_, PyAny>>, material: &str, file: Option<std::path::PathBuf>, scale: f64, vertices: Option<PyReadonlyArray2<'_, f64>>, triangles: Option<PyReadonlyArray2<'_, i64>>, profile: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<()> {
+        let mesh = mesh_argument(name, shape, file, scale, vertices, triangles, profile, length)?;
         let shape = match (shape, size, radius, length) {
+            ("mesh" | "prism", None, None, _) if mesh.is_some() => Shape::Mesh(mesh.expect("checked")),
             ("plane", None, None, None) => Shape::HalfSpace,
             ("box", Some((x, y, z)), None, None) if x > 0.0 && y > 0.0 && z > 0.0 => Shape::Box { half_extents: Vector3::new(x, y, z) * 0.5 },
             ("sphere", None, Some(r), None) if r > 0.0 => Shape::Sphere { radius: r },
             ("cylinder", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => Shape::Cylinder { radius: r, half_length: 0.5 * l },
             ("capsule", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => Shape::Capsule { radius: r, half_length: 0.5 * l },
-            _ => return Err(value_error("shape: 'plane' takes no size, 'box' a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' and 'capsule' a positive radius and length")),
+            _ => return Err(value_error("shape: 'plane' takes no size, 'box' a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' and 'capsule' a positive radius and length, 'mesh' a file or vertices and triangles, 'prism' a profile and length")),
         };
         if self.scene.hands.iter().any(|h| h.name == name) || self.scene.bodies.iter().any(|b| b.name == name) || self.scene.fixed.iter().any(|f| f.name == name) {
             return Err(value_error(format!("name '{name}' is already used in the scene")));
@@ -443,17 +448,21 @@ impl PyScene {
         self.scene.friction.set(a, b, FrictionCoefficients { static_mu, dynamic_mu: dynamic_mu.unwrap_or(static_mu) }).map_err(value_error)
     }
 
-    /// Adds a free rigid body: `shape` 'box' (full `size`, m) or 'sphere' (`radius`, m), `mass` kg,
-    /// at `pose` (4×4); `device=True` drives it by a 6-DOF device through the 6D coupling with the
-    /// Virtuose 6D's limits (35 N, 3.1 N·m); `material` names its surface in the friction table.
-    #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false, material = "steel", length = None))]
+    /// Adds a free rigid body: `shape` 'box' (full `size`, m), 'sphere' (`radius`, m), 'cylinder'
+    /// (`radius`, `length` along x), 'mesh' or 'prism' (as in `add_fixed`; uniform density, the
+    /// body frame the mesh's), `mass` kg, at `pose` (4×4); `device=True` drives it by a 6-DOF
+    /// device through the 6D coupling with the Virtuose 6D's limits (35 N, 3.1 N·m); `material`
+    /// names its surface in the friction table.
+    #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false, material = "steel", length = None, file = None, scale = 1.0, vertices = None, triangles = None, profile = None))]
     #[allow(clippy::too_many_arguments)]
-    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool, material: &str, length: Option<f64>) -> PyResult<()> {
+    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool, material: &str, length: Option<f64>, file: Option<std::path::PathBuf>, scale: f64, vertices: Option<PyReadonlyArray2<'_, f64>>, triangles: Option<PyReadonlyArray2<'_, i64>>, profile: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<()> {
+        let mesh = mesh_argument(name, shape, file, scale, vertices, triangles, profile, length)?;
         let shape = match (shape, size, radius, length) {
+            ("mesh" | "prism", None, None, _) if mesh.is_some() => BodyShape::Mesh(mesh.expect("checked")),
             ("box", Some((x, y, z)), None, None) if x > 0.0 && y > 0.0 && z > 0.0 => BodyShape::Box(Vector3::new(x, y, z)),
             ("sphere", None, Some(r), None) if r > 0.0 => BodyShape::Sphere(r),
             ("cylinder", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => BodyShape::Cylinder(r, l),
-            _ => return Err(value_error("shape: 'box' takes a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' a positive radius and length (along x)")),
+            _ => return Err(value_error("shape: 'box' takes a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' a positive radius and length (along x), 'mesh' a file or vertices and triangles, 'prism' a profile and length")),
         };
         if !(mass > 0.0) {
             return Err(value_error(format!("mass: expected a positive mass in kg, got {mass}")));
@@ -462,11 +471,40 @@ impl PyScene {
             return Err(value_error(format!("name '{name}' is already used in the scene")));
         }
         let pose = pose.map(|p| pose_from(p, "pose")).transpose()?.unwrap_or_default();
-        let inertia = shape_inertia(shape, mass);
+        let inertia = shape_inertia(&shape, mass);
         let device = device.then(|| DeviceCoupling::virtuose(mass, inertia.inertia.trace() / 3.0, self.scene.timestep));
         self.scene.add_body(SceneBody { name: name.into(), shape, mass, pose, device, material: material.into() });
         Ok(())
     }
+}
+
+/// The mesh of a 'mesh' or 'prism' shape argument (None for other shapes).
+#[allow(clippy::too_many_arguments)]
+fn mesh_argument(name: &str, shape: &str, file: Option<std::path::PathBuf>, scale: f64, vertices: Option<PyReadonlyArray2<'_, f64>>, triangles: Option<PyReadonlyArray2<'_, i64>>, profile: Option<PyReadonlyArray2<'_, f64>>, length: Option<f64>) -> PyResult<Option<MeshShape>> {
+    use prehensa_sim::collision::mesh_io::load_mesh;
+    let made = match (shape, file, vertices, triangles, profile, length) {
+        ("mesh", Some(f), None, None, None, None) => load_mesh(&f, scale),
+        ("mesh", None, Some(v), Some(t), None, None) => {
+            let (v, t) = (v.as_array(), t.as_array());
+            if v.ncols() != 3 || t.ncols() != 3 {
+                return Err(value_error(format!("vertices: expected n×3 and triangles m×3, got {}×{} and {}×{}", v.nrows(), v.ncols(), t.nrows(), t.ncols())));
+            }
+            let tris: Option<Vec<[usize; 3]>> = t.rows().into_iter().map(|r| (r.iter().all(|&i| i >= 0)).then(|| [r[0] as usize, r[1] as usize, r[2] as usize])).collect();
+            let tris = tris.ok_or_else(|| value_error("triangles: expected non-negative vertex indices"))?;
+            MeshShape::new(name, v.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect(), tris)
+        }
+        ("prism", None, None, None, Some(p), Some(l)) => {
+            let p = p.as_array();
+            if p.ncols() != 2 {
+                return Err(value_error(format!("profile: expected k×2 [y, z] points, got {}×{}", p.nrows(), p.ncols())));
+            }
+            MeshShape::prism(name, &p.rows().into_iter().map(|r| [r[0], r[1]]).collect::<Vec<_>>(), l)
+        }
+        ("mesh", ..) => return Err(value_error("shape 'mesh': expected file=... or vertices=... with triangles=...")),
+        ("prism", ..) => return Err(value_error("shape 'prism': expected profile=... (k×2) and length=...")),
+        _ => return Ok(None),
+    };
+    made.map(Some).map_err(value_error)
 }
 
 /// What one step did.

@@ -7,6 +7,7 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 use thiserror::Error;
 
 use crate::se3::{revolute_twist, Pose};
+use crate::collision::MeshShape;
 
 /// How a body is joined to its parent.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,7 +83,7 @@ impl Inertia {
 }
 
 /// A geometric primitive used for collision and display.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// Capsule whose segment runs along the geometry frame's x axis, centred at its origin.
     Capsule {
@@ -110,6 +111,18 @@ pub enum Shape {
         /// Half the length, metres.
         half_length: f64,
     },
+    /// A closed rigid triangle mesh in the geometry frame (press tools, a bent sheet).
+    Mesh(MeshShape),
+}
+
+impl Shape {
+    /// The shape mirrored across its frame's xz plane (primitives are symmetric; a mesh is not).
+    pub fn mirrored_y(&self) -> Shape {
+        match self {
+            Shape::Mesh(m) => Shape::Mesh(m.mirrored_y()),
+            other => other.clone(),
+        }
+    }
 }
 
 /// A shape placed in a body frame.
@@ -357,7 +370,7 @@ impl MultiBody {
                     geometries: b
                         .geometries
                         .iter()
-                        .map(|g| Geometry { name: g.name.clone(), shape: g.shape, pose: g.pose.mirrored_y(), material: g.material.clone() })
+                        .map(|g| Geometry { name: g.name.clone(), shape: g.shape.mirrored_y(), pose: g.pose.mirrored_y(), material: g.material.clone() })
                         .collect(),
                 }
             })

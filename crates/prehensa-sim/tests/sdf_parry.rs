@@ -1,4 +1,5 @@
-//! Closed-form signed distances against parry3d (the Rapier engine's geometry crate).
+//! Closed-form signed distances, and a concave mesh's, against parry3d (the Rapier engine's
+//! geometry crate).
 
 use nalgebra::Vector3;
 use parry3d_f64::math::Vector as PVec;
@@ -20,6 +21,8 @@ fn parry_distance(shape: &Shape, p: &Vector3<f64>) -> (f64, PVec) {
         Shape::Capsule { radius, half_length } => Capsule::new(PVec::new(-half_length, 0.0, 0.0), PVec::new(half_length, 0.0, 0.0), radius).project_local_point(q, false),
         Shape::Cylinder { radius, half_length } => Cylinder::new(half_length, radius).project_local_point(q, false),
         Shape::HalfSpace => HalfSpace::new(PVec::Z).project_local_point(q, false),
+        // parry's oriented mesh: inside/outside from its pseudonormals, as ours.
+        Shape::Mesh(ref m) => m.parry().project_local_point(q, false),
     };
     let d = (q - proj.point).length();
     let signed = if proj.is_inside { -d } else { d };
@@ -39,6 +42,8 @@ fn primitives_match_parry3d() {
         Shape::Capsule { radius: 0.008, half_length: 0.02 },
         Shape::Cylinder { radius: 0.01, half_length: 0.025 },
         Shape::HalfSpace,
+        // A die block with a V groove (concave), as a triangle mesh.
+        Shape::Mesh(prehensa_sim::collision::MeshShape::prism("die", &[[-0.03, -0.03], [0.03, -0.03], [0.03, 0.02], [0.008, 0.02], [0.0, 0.01], [-0.008, 0.02], [-0.03, 0.02]], 0.06).unwrap()),
     ];
     for shape in &shapes {
         let mut worst: f64 = 0.0;

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::math::{Mat3 as PMat3, Pose3 as PPose, Rot3 as PRot, Vector as PVec};
 use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
-use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace};
+use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace, SharedShape};
 
 use crate::multibody::Shape;
 use crate::se3::Pose;
@@ -20,8 +20,9 @@ pub struct RigidContact {
     pub normal: Vector3<f64>,
     /// Signed distance (negative: penetration), m.
     pub gap: f64,
-    /// Feature ids on `a` and `b` (stable while the same features touch).
-    pub features: (u32, u32),
+    /// Feature ids on `a` and `b` (stable while the same features touch): parry's feature id in
+    /// the low 32 bits, the triangle of a mesh in the high 32.
+    pub features: (u64, u64),
 }
 
 fn to_parry_pose(pose: &Pose) -> PPose {
@@ -40,13 +41,15 @@ fn cylinder_frame() -> Pose {
     Pose::new(Matrix3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0), Vector3::zeros())
 }
 
-fn to_parry_shape(shape: &Shape) -> Box<dyn parry3d_f64::shape::Shape> {
+fn to_parry_shape(shape: &Shape) -> SharedShape {
     match *shape {
-        Shape::Sphere { radius } => Box::new(Ball::new(radius)),
-        Shape::Box { half_extents } => Box::new(Cuboid::new(PVec::new(half_extents[0], half_extents[1], half_extents[2]))),
-        Shape::Capsule { radius, half_length } => Box::new(Capsule::new_x(half_length, radius)),
-        Shape::Cylinder { radius, half_length } => Box::new(Cylinder::new(half_length, radius)),
-        Shape::HalfSpace => Box::new(HalfSpace::new(PVec::Z)),
+        Shape::Sphere { radius } => SharedShape::new(Ball::new(radius)),
+        Shape::Box { half_extents } => SharedShape::new(Cuboid::new(PVec::new(half_extents[0], half_extents[1], half_extents[2]))),
+        Shape::Capsule { radius, half_length } => SharedShape::new(Capsule::new_x(half_length, radius)),
+        Shape::Cylinder { radius, half_length } => SharedShape::new(Cylinder::new(half_length, radius)),
+        Shape::HalfSpace => SharedShape::new(HalfSpace::new(PVec::Z)),
+        // Built once with the mesh; shared, not copied.
+        Shape::Mesh(ref m) => m.parry().clone(),
     }
 }
 
@@ -60,7 +63,7 @@ fn parry_pose(shape: &Shape, pose: &Pose) -> PPose {
 /// A shape placed in the world, converted once for parry (a shape in several pairs of a step is
 /// converted once, not per pair).
 pub struct PlacedParry {
-    shape: Box<dyn parry3d_f64::shape::Shape>,
+    shape: SharedShape,
     pose: PPose,
 }
 
@@ -99,7 +102,7 @@ pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, out:
                 point_b: from_parry(pb.transform_point(c.local_p2)),
                 normal,
                 gap: c.dist,
-                features: (c.fid1.0, c.fid2.0),
+                features: ((m.subshape1 as u64) << 32 | c.fid1.0 as u64, (m.subshape2 as u64) << 32 | c.fid2.0 as u64),
             });
         }
     }

@@ -1,4 +1,4 @@
-//! Signed distances from points to shapes in closed form — what a pad's surface nodes are tested
+//! Signed distances from points to shapes in closed form (meshes through their tree) — what a pad's surface nodes are tested
 //! against — with the outward normal (the gradient of the distance) at the closest feature.
 
 use nalgebra::Vector3;
@@ -10,6 +10,10 @@ use crate::se3::Pose;
 /// outward unit normal there.
 pub fn signed_distance(shape: &Shape, p: &Vector3<f64>) -> (f64, Vector3<f64>) {
     match *shape {
+        Shape::Mesh(ref m) => {
+            let (d, _, n, _) = m.mesh().signed_distance(p, f64::INFINITY).expect("a valid mesh has triangles");
+            (d, n)
+        }
         Shape::HalfSpace => (p[2], Vector3::z()),
         Shape::Sphere { radius } => {
             let len = p.norm();

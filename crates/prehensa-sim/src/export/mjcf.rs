@@ -41,7 +41,25 @@ fn geom(out: &mut String, indent: &str, g: &Geometry) {
             let (a, b) = (p.translation - axis, p.translation + axis);
             let _ = writeln!(out, "{indent}<geom name=\"{name}\" type=\"{kind}\" size=\"{radius}\" fromto=\"{} {}\"/>", triple(&a), triple(&b));
         }
+        Shape::Mesh(_) => {
+            let _ = writeln!(out, "{indent}<geom name=\"{name}\" type=\"mesh\" mesh=\"{name}\" pos=\"{}\" quat=\"{}\"/>", triple(&p.translation), wxyz(p));
+        }
     }
+}
+
+/// Triangle meshes inline in `<asset>` (vertex and face lists), one per mesh geometry.
+fn mesh_assets(out: &mut String, model: &MultiBody) {
+    let meshes: Vec<(&Geometry, &crate::collision::MeshShape)> = model.bodies().iter().flat_map(|b| &b.geometries).filter_map(|g| if let Shape::Mesh(m) = &g.shape { Some((g, m)) } else { None }).collect();
+    if meshes.is_empty() {
+        return;
+    }
+    out.push_str("  <asset>\n");
+    for (g, m) in meshes {
+        let vertex: Vec<String> = m.mesh().vertices().iter().map(triple).collect();
+        let face: Vec<String> = m.mesh().triangles().iter().map(|t| format!("{} {} {}", t[0], t[1], t[2])).collect();
+        let _ = writeln!(out, "    <mesh name=\"{}\" vertex=\"{}\" face=\"{}\"/>", xml_escape(&g.name), vertex.join(" "), face.join(" "));
+    }
+    out.push_str("  </asset>\n");
 }
 
 fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
@@ -81,7 +99,9 @@ fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
 /// The model as an MJCF document, the root body welded to the world at the origin.
 pub fn to_mjcf(model: &MultiBody) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "<mujoco model=\"{}\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\" autolimits=\"true\"/>\n  <option gravity=\"0 0 -9.81\"/>\n  <worldbody>", xml_escape(model.name()));
+    let _ = writeln!(out, "<mujoco model=\"{}\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\" autolimits=\"true\"/>\n  <option gravity=\"0 0 -9.81\"/>", xml_escape(model.name()));
+    mesh_assets(&mut out, model);
+    out.push_str("  <worldbody>\n");
     body(&mut out, model, 0, 2);
     out.push_str("  </worldbody>\n</mujoco>\n");
     out

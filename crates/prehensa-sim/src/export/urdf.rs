@@ -23,16 +23,18 @@ fn geometry_elements(out: &mut String, tag: &str, g: &Geometry) {
         let _ = writeln!(out, "    <{tag} name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </{tag}>",
             xml_escape(&g.name), origin(&pose));
     };
-    match g.shape {
+    match &g.shape {
         Shape::Box { half_extents } => emit(g.pose, format!("<box size=\"{}\"/>", triple(&(half_extents * 2.0)))),
         Shape::Sphere { radius } => emit(g.pose, format!("<sphere radius=\"{radius}\"/>")),
+        // URDF meshes live in files: the geometry names the OBJ that `MeshShape::to_obj` writes.
+        Shape::Mesh(_) => emit(g.pose, format!("<mesh filename=\"{}.obj\"/>", xml_escape(&g.name))),
         Shape::HalfSpace => {
             let _ = writeln!(out, "    <!-- {}: a half-space, which URDF cannot express -->", xml_escape(&g.name));
         }
         Shape::Cylinder { radius, half_length } => emit(g.pose.compose(&z_onto_x()), format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)),
         Shape::Capsule { radius, half_length } => {
             emit(g.pose.compose(&z_onto_x()), format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length));
-            for end in [-half_length, half_length] {
+            for end in [-*half_length, *half_length] {
                 emit(g.pose.compose(&Pose::from_translation(Vector3::new(end, 0.0, 0.0))), format!("<sphere radius=\"{radius}\"/>"));
             }
         }

@@ -14,8 +14,8 @@ pub enum ContactKey {
         a: (u32, u32),
         /// Second shape.
         b: (u32, u32),
-        /// Feature ids on each.
-        features: (u32, u32),
+        /// Feature ids on each (a mesh's triangle in the high 32 bits).
+        features: (u64, u64),
     },
     /// A pad's surface node against another pad's skin.
     PadPad {
