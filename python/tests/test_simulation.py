@@ -193,19 +193,40 @@ def test_collide_contacts_of_a_hand_on_a_box():
     scene.add_hand(hand, "right", palm_pose=palm)
     table = np.eye(4)
     table[2, 3] = -0.01
-    scene.add_body("table", shape="box", size=(0.5, 0.5, 0.02), mass=10.0, pose=table)
+    scene.add_fixed("table", shape="box", size=(0.5, 0.5, 0.02), pose=table)
     sim = prehensa.Simulation(scene)
     c = prehensa.collide.contacts(sim, margin=1e-3, max_per_pair=10_000)
     assert len(c) > 10
-    on_table = c[c["body"] == 0]
+    on_table = c[c["body_b"] == "world/table"]
     assert len(on_table) > 10 and np.all(on_table["gap"] <= 1e-3)
     # The thumb, pointing down at rest, goes right through the 2 cm table: keep the palm pads
-    # (the last three) for the geometric checks.
-    names = [p["name"] for p in hand.pads()]
-    assert names[-3:] == ["thenar_pad", "hypothenar_pad", "metacarpal_pad"]
-    on_table = on_table[on_table["pad"] >= len(names) - 3]
-    assert len(on_table) > 10
+    # for the geometric checks.
+    palm_pads = {f"right/{p['name']}" for p in hand.pads()[-3:]}
+    assert {p.split("/")[1] for p in palm_pads} == {"thenar_pad", "hypothenar_pad", "metacarpal_pad"}
+    on_table = on_table[np.isin(on_table["body_a"], list(palm_pads))]
+    assert len(on_table) > 10 and np.all(on_table["node"] >= 0)
     np.testing.assert_allclose(on_table["normal"], np.tile([0, 0, 1.0], (len(on_table), 1)), atol=1e-12)
-    # The point lies on the table top.
-    np.testing.assert_allclose(on_table["point"][:, 2], 0.0, atol=1e-12)
-    assert set(c["hand"]) == {"right"}
+    # The point lies midway between the node and the table top, the gap apart.
+    np.testing.assert_allclose(on_table["point"][:, 2], on_table["gap"] / 2, atol=1e-12)
+    assert len(set(c["id"])) == len(c)
+    # The scene's own settings reduce the flat palm to fewer points; what the next step sees.
+    reduced = prehensa.collide.contacts(sim)
+    assert 0 < len(reduced) < len(c)
+    assert len(sim.step().contacts) == len(reduced)
+
+
+def test_collide_contacts_against_a_mesh_die():
+    # A ball resting in a die's V groove touches both flanks of the mesh.
+    scene = prehensa.Scene()
+    profile = np.array([[-0.04, 0.0], [0.04, 0.0], [0.04, 0.05], [0.01, 0.05], [0.0, 0.04], [-0.01, 0.05], [-0.04, 0.05]])
+    scene.add_fixed("die", shape="prism", profile=profile, length=0.4)
+    ball = np.eye(4)
+    ball[2, 3] = 0.04 + 0.006 * np.sqrt(2) + 1e-4
+    scene.add_body("ball", shape="sphere", radius=0.006, mass=0.05, pose=ball)
+    sim = prehensa.Simulation(scene)
+    c = prehensa.collide.contacts(sim)
+    assert len(c) == 2 and set(c["body_b"]) == {"world/die"} and set(c["body_a"]) == {"ball/ball_shape"}
+    np.testing.assert_allclose(np.abs(c["normal"][:, 1:]), np.full((2, 2), np.sqrt(0.5)), atol=1e-12)
+    np.testing.assert_allclose(c["gap"], 1e-4 * np.sqrt(0.5), atol=1e-12)
+    with pytest.raises(ValueError, match="simple polygon"):
+        scene.add_fixed("bad", shape="prism", profile=np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]]), length=1.0)

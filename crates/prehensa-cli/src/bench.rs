@@ -86,7 +86,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             let Some(h) = h else { continue };
             list.push(serde_json::json!({
                 "name": name, "median_step_s": h.median_s, "p99_step_s": h.p99_s, "contacts": h.mean_contacts,
-                "stages": {"update": h.update_s, "broad": h.broad_s, "narrow": h.narrow_s}, "surface_nodes": h.nodes,
+                "max_contacts": h.max_contacts, "surface_nodes": h.nodes, "world_shapes": h.shapes,
             }));
         }
         println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "scenes": list, "cases": cases }))?);
@@ -103,9 +103,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     for (label, h) in [("pads against the world", &hand_press), ("pads against the world and each other", &hand_press_self)] {
         let Some(h) = h else { continue };
-        println!("collision, full padded hand against a press-brake scene, {label} ({} pad surface nodes, {} world shapes, {} steps):", h.nodes, h.shapes, h.steps);
-        println!("  per step: median {:.1} µs, p99 {:.1} µs (update {:.1} µs, broad {:.1} µs, narrow {:.1} µs medians); contacts mean {:.1}, max {}",
-            h.median_s * 1e6, h.p99_s * 1e6, h.update_s * 1e6, h.broad_s * 1e6, h.narrow_s * 1e6, h.mean_contacts, h.max_contacts);
+        println!("collision stage, full padded hand against a press-brake scene (mesh die and punch), {label} ({} pad surface nodes, {} world shapes, {} steps):", h.nodes, h.shapes, h.steps);
+        println!("  per step: median {:.1} µs, p99 {:.1} µs; contacts mean {:.1}, max {}", h.median_s * 1e6, h.p99_s * 1e6, h.mean_contacts, h.max_contacts);
     }
     if !collision_runs.is_empty() {
         println!("collision: bounding-volume trees (PCA split, one triangle per leaf); query = all overlapping leaf pairs with a 1 mm margin against the partner mesh; medians");
@@ -288,80 +287,87 @@ fn collision_bench() -> Vec<CollisionBench> {
     out
 }
 
-/// Broad + narrow phase of a padded hand moving over a press brake, per step.
+/// The collision stage of a padded hand moving over a press brake, per step.
 struct HandPressBench {
     nodes: usize,
     shapes: usize,
     steps: usize,
     median_s: f64,
     p99_s: f64,
-    update_s: f64,
-    broad_s: f64,
-    narrow_s: f64,
     mean_contacts: f64,
     max_contacts: usize,
 }
 
-/// A press-brake-sized world: 3 m die and punch, a 500 × 300 × 1 mm sheet on the die, two back
-/// gauges, two side guards; the hand sweeps over the sheet edge with its fingers closing on it.
-pub fn press_world() -> Vec<prehensa_hand::collider::WorldShape> {
+/// A press-brake-sized world: a 3 m die with its 90° V groove and a 3 m punch with its 88° tip
+/// (triangle-mesh prisms), a 500 × 300 × 1 mm sheet on the die, two back gauges, two side guards.
+pub fn press_world() -> Result<Vec<prehensa_hand::scene::SceneFixed>> {
     use nalgebra::Vector3;
-    use prehensa_hand::collider::WorldShape;
+    use prehensa_hand::scene::SceneFixed;
+    use prehensa_sim::collision::MeshShape;
     use prehensa_sim::{Pose, Shape};
-    let boxed = |body: u32, size: [f64; 3], centre: [f64; 3]| WorldShape {
-        body,
-        shape: Shape::Box { half_extents: Vector3::from(size) * 0.5 },
-        pose: Pose::from_translation(Vector3::from(centre)),
-    };
-    vec![
-        boxed(0, [3.0, 0.06, 0.2], [0.0, 0.0, 0.9]),        // die, top at z = 1.0
-        boxed(1, [3.0, 0.02, 0.15], [0.0, 0.0, 1.125]),     // punch, tip at z = 1.05
-        boxed(2, [0.5, 0.3, 0.001], [0.0, -0.12, 1.0005]),  // sheet
-        boxed(3, [0.05, 0.05, 0.05], [-0.3, 0.15, 1.025]),  // back gauges
-        boxed(4, [0.05, 0.05, 0.05], [0.3, 0.15, 1.025]),
-        boxed(5, [0.02, 1.0, 1.0], [-1.6, 0.0, 1.0]),       // side guards
-        boxed(6, [0.02, 1.0, 1.0], [1.6, 0.0, 1.0]),
-    ]
+    let fixed = |name: &str, shape: Shape, centre: [f64; 3]| SceneFixed { name: name.into(), shape, pose: Pose::from_translation(Vector3::from(centre)), material: "steel".into() };
+    let boxed = |name: &str, size: [f64; 3], centre: [f64; 3]| fixed(name, Shape::Box { half_extents: Vector3::from(size) * 0.5 }, centre);
+    // Die: 60 mm wide, 200 mm high, top at z = 1.0, a 16 mm V opening 8 mm deep.
+    let die = MeshShape::prism("die", &[[-0.03, -0.2], [0.03, -0.2], [0.03, 0.0], [0.008, 0.0], [0.0, -0.008], [-0.008, 0.0], [-0.03, 0.0]], 3.0)?;
+    // Punch: 20 mm thick, 150 mm high, its tip 50 mm above the die.
+    let flank = 0.01 / 44f64.to_radians().tan();
+    let punch = MeshShape::prism("punch", &[[0.0, 0.0], [0.01, flank], [0.01, 0.15], [-0.01, 0.15], [-0.01, flank]], 3.0)?;
+    Ok(vec![
+        fixed("die", Shape::Mesh(die), [0.0, 0.0, 1.0]),
+        fixed("punch", Shape::Mesh(punch), [0.0, 0.0, 1.05]),
+        boxed("sheet", [0.5, 0.3, 0.001], [0.0, -0.12, 1.0005]),
+        boxed("gauge_left", [0.05, 0.05, 0.05], [-0.3, 0.15, 1.025]),
+        boxed("gauge_right", [0.05, 0.05, 0.05], [0.3, 0.15, 1.025]),
+        boxed("guard_left", [0.02, 1.0, 1.0], [-1.6, 0.0, 1.0]),
+        boxed("guard_right", [0.02, 1.0, 1.0], [1.6, 0.0, 1.0]),
+    ])
 }
 
+/// Times the step's collision stage (pad surfaces moved with their bones, rigid pairs, pad nodes
+/// against every shape, optionally pad against pad) as the hand sweeps over the sheet edge, palm
+/// down, its pads just pressing the sheet, fingers closing and opening at 1 Hz.
 fn hand_press_bench(hand: &prehensa_hand::Hand, pad_pad: bool) -> Result<HandPressBench> {
-    use prehensa_hand::collider::{ColliderOptions, HandCollider};
-    let world = press_world();
-    let mut collider = HandCollider::new(hand)?;
+    use prehensa_hand::controllers::FingerControl;
+    use prehensa_hand::scene::Scene;
+    use prehensa_hand::simulation::Simulation;
+    use prehensa_sim::step::detect_contacts;
+    let mut scene = Scene::new();
+    scene.add_hand("right", hand.clone(), FingerControl::JointPd, 1.0, 1.0, prehensa_sim::Pose::identity());
+    let world = press_world()?;
+    let shapes = world.len();
+    for f in world {
+        scene.add_fixed(f);
+    }
+    let sim = Simulation::new(&scene)?;
+    let model = sim.model();
+    let mut state = sim.state().clone();
+    let options = prehensa_sim::world::ContactOptions { pad_pad, ..model.options.contact.clone() };
     let limits = hand.joint_limits();
     let steps = 2000;
-    let (mut times, mut update, mut broad, mut narrow) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut times = Vec::with_capacity(steps);
     let (mut total, mut max_contacts) = (0usize, 0usize);
-    let mut contacts = Vec::new();
     let half_thickness = 0.5 * hand.spec().palm.thickness;
     for k in 0..steps {
         let t = k as f64 * 1e-3;
-        // Palm down over the sheet, pads just pressing it; fingers close and open at 1 Hz.
         let centre = nalgebra::Vector3::new(0.05 * (2.0 * t).sin(), -0.2 + 0.02 * (3.0 * t).cos(), 1.001 + half_thickness + 0.009);
-        let palm = prehensa_sim::Pose::from_xyz_rpy(centre, nalgebra::Vector3::new(0.0, 0.0, 1.5 + 0.1 * t.sin()));
+        state.articulations[0].base_pose = prehensa_sim::Pose::from_xyz_rpy(centre, nalgebra::Vector3::new(0.0, 0.0, 1.5 + 0.1 * t.sin()));
         let closing = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * t).cos();
-        let q: Vec<f64> = limits.iter().map(|(lo, hi)| lo + 0.3 * closing * (hi - lo)).collect();
+        for (q, (lo, hi)) in state.articulations[0].q.iter_mut().zip(&limits) {
+            *q = lo + 0.3 * closing * (hi - lo);
+        }
         let start = std::time::Instant::now();
-        let timing = collider.detect(hand, &palm, &q, &world, &[], &ColliderOptions { pad_pad, ..Default::default() }, &mut contacts);
+        let contacts = detect_contacts(model, &options, &mut state);
         times.push(start.elapsed().as_secs_f64());
-        update.push(timing.update);
-        broad.push(timing.broad);
-        narrow.push(timing.narrow);
         total += contacts.len();
         max_contacts = max_contacts.max(contacts.len());
     }
-    let med = |mut v: Vec<f64>| { v.sort_by(f64::total_cmp); v[v.len() / 2] };
-    let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
+    times.sort_by(f64::total_cmp);
     Ok(HandPressBench {
-        nodes: collider.surface_nodes(),
-        shapes: world.len(),
+        nodes: model.pads.iter().map(|p| p.surface_nodes.len()).sum(),
+        shapes,
         steps,
-        median_s: sorted[steps / 2],
-        p99_s: sorted[(steps * 99) / 100],
-        update_s: med(update),
-        broad_s: med(broad),
-        narrow_s: med(narrow),
+        median_s: times[steps / 2],
+        p99_s: times[(steps * 99) / 100],
         mean_contacts: total as f64 / steps as f64,
         max_contacts,
     })

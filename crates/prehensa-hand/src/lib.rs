@@ -3,7 +3,6 @@
 
 pub mod anatomy;
 pub mod anthropometry;
-pub mod collider;
 pub mod benchmarks;
 pub mod build;
 pub mod controllers;

@@ -4,8 +4,8 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use prehensa_sim::coupling::{add_base_coupling, clamp_wrench};
 use prehensa_sim::dynamics::Base;
-use prehensa_sim::step::{step, Actuation, Inputs, StepReport};
-use prehensa_sim::world::{ArticulationModel, Model, ModelError, State, StepOptions};
+use prehensa_sim::step::{detect_contacts, step, Actuation, Contact, ContactKey, Inputs, StepReport};
+use prehensa_sim::world::{ArticulationModel, ContactOptions, Model, ModelError, State, StepOptions};
 use prehensa_sim::fem::FemError;
 use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose};
 use thiserror::Error;
@@ -18,6 +18,17 @@ use crate::scene::{shape_inertia, BodyShape, DeviceCoupling, Scene};
 
 /// Name of the articulation that carries a scene's fixed shapes.
 pub const WORLD: &str = "world";
+
+/// A contact found at the current state, with its sides named.
+#[derive(Clone, Debug)]
+pub struct NamedContact {
+    /// The first side (the pad, for a pad contact).
+    pub a: String,
+    /// The second side.
+    pub b: String,
+    /// The contact.
+    pub contact: Contact,
+}
 
 /// Why a simulation call failed.
 #[derive(Debug, Error)]
@@ -61,8 +72,6 @@ struct SimHand {
     controller: HandController,
     target: HandTarget,
     palm_wrench: Vector6<f64>,
-    /// Built on first use (meshing the pads and sampling their distance grids takes ~0.1 s).
-    collider: Option<crate::collider::HandCollider>,
 }
 
 struct SimBody {
@@ -128,7 +137,6 @@ impl Simulation {
                 controller: HandController::new(h.control, gains),
                 target: HandTarget::at_rest(h.palm_pose, rest),
                 palm_wrench: Vector6::zeros(),
-                collider: None,
             });
         }
         let mut bodies = Vec::new();
@@ -340,32 +348,33 @@ impl Simulation {
         Ok((b.rendered, b.saturated))
     }
 
-    /// Pad contacts of every hand against the scene's bodies and against its own pads (other
-    /// links), at the current state: (hand name, contact). Bodies' ids in the contacts are their
-    /// index in the scene; pad–pad contacts use `PAD_BODY_BASE + pad`.
-    pub fn pad_contacts(&mut self, options: &crate::collider::ColliderOptions) -> Result<Vec<(String, prehensa_sim::collision::narrow::NodeContact)>, prehensa_sim::fem::FemError> {
-        let world: Vec<crate::collider::WorldShape> = self
-            .bodies
-            .iter()
-            .enumerate()
-            .flat_map(|(i, b)| {
-                let st = &self.state.articulations[b.articulation];
-                let art = &self.model.articulations[b.articulation];
-                art.body.bodies()[0].geometries.iter().map(move |g| crate::collider::WorldShape { body: i as u32, shape: g.shape.clone(), pose: st.base_pose.compose(&g.pose) }).collect::<Vec<_>>()
-            })
-            .collect();
-        let mut out = Vec::new();
-        for h in &mut self.hands {
-            let st = &self.state.articulations[h.articulation];
-            if h.collider.is_none() {
-                h.collider = Some(crate::collider::HandCollider::new(&h.hand)?);
-            }
-            let collider = h.collider.as_mut().expect("built just above");
-            let mut contacts = Vec::new();
-            collider.detect(&h.hand, &st.base_pose, &st.q, &world, &[], options, &mut contacts);
-            out.extend(contacts.into_iter().map(|c| (h.name.clone(), c)));
+    /// The contacts the collision stage finds at the current state — rigid pairs, pad nodes
+    /// against shapes, pads against pads — with the scene's detection settings or `options`,
+    /// each named by its two sides (see [`Simulation::contact_sides`]); forces zero.
+    pub fn contacts(&mut self, options: Option<&ContactOptions>) -> Vec<NamedContact> {
+        let options = options.unwrap_or(&self.model.options.contact).clone();
+        let found = detect_contacts(&self.model, &options, &mut self.state);
+        found.into_iter().map(|contact| {
+            let (a, b) = self.contact_sides(&contact);
+            NamedContact { a, b, contact }
+        }).collect()
+    }
+
+    /// The two sides of a contact by name: `articulation/geometry` for a rigid shape (a fixed
+    /// shape is `world/<name>`, a scene body `<body>/<body>_shape`), `articulation/pad` for a pad.
+    pub fn contact_sides(&self, c: &Contact) -> (String, String) {
+        let geometry = |(a, g): (u32, u32)| {
+            let art = &self.model.articulations[a as usize];
+            let name = art.body.bodies().iter().flat_map(|b| &b.geometries).nth(g as usize).map_or("?", |g| g.name.as_str());
+            format!("{}/{}", art.name, name)
+        };
+        // Pad models are named `hand/pad` already.
+        let pad = |p: u32| self.model.pads[p as usize].name.clone();
+        match c.key {
+            ContactKey::Rigid { a, b, .. } => (geometry(a), geometry(b)),
+            ContactKey::PadNode { pad: p, other, .. } => (pad(p), geometry(other)),
+            ContactKey::PadPad { pad: p, other, .. } => (pad(p), pad(other)),
         }
-        Ok(out)
     }
 
     /// Every pad's surface displacement from rest (its body frame), metres, in model pad order.

@@ -650,18 +650,33 @@ impl PySimulation {
         Ok(out)
     }
 
-    /// Pad contacts at the current state, as a numpy structured array with fields hand (U32),
-    /// pad, node, body, geometry (int64: body is the scene body index, or 1 000 000 + pad for
-    /// pad–pad), point (3,), normal (3,) (from the other surface towards the pad node), gap (m).
-    #[pyo3(signature = (margin = 1e-3, pad_pad = true, max_per_pair = 32))]
-    fn pad_contacts<'py>(&mut self, py: Python<'py>, margin: f64, pad_pad: bool, max_per_pair: usize) -> PyResult<Bound<'py, PyAny>> {
-        let options = prehensa_hand::collider::ColliderOptions { margin, pad_pad, max_per_pair, ..Default::default() };
-        let contacts = self.sim.pad_contacts(&options).map_err(value_error)?;
+    /// The contacts the collision stage finds at the current state (what the next step sees;
+    /// `margin`, `max_per_pair` override the scene's settings), as a numpy structured array with
+    /// fields body_a, body_b (U96: 'articulation/geometry' or 'articulation/pad'), pad, node
+    /// (int64: side a's pad and its mesh node, −1 for a rigid shape), point (3,), normal (3,)
+    /// (from b towards a), gap (m), id (U96, stable across steps while the contact lasts).
+    #[pyo3(signature = (margin = None, max_per_pair = None))]
+    fn contacts<'py>(&mut self, py: Python<'py>, margin: Option<f64>, max_per_pair: Option<usize>) -> PyResult<Bound<'py, PyAny>> {
+        let mut options = self.sim.model().options.contact.clone();
+        if let Some(m) = margin {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(value_error(format!("margin: expected a non-negative distance in m, got {m}")));
+            }
+            options.margin = m;
+        }
+        if let Some(k) = max_per_pair {
+            options.max_per_pair = k;
+        }
+        let contacts = self.sim.contacts(Some(&options));
         let np = py.import("numpy")?;
-        let dtype = np.call_method1("dtype", (vec![("hand", "U32"), ("pad", "i8"), ("node", "i8"), ("body", "i8"), ("geometry", "i8"), ("point", "(3,)f8"), ("normal", "(3,)f8"), ("gap", "f8")],))?;
-        let rows: Vec<(String, i64, i64, i64, i64, [f64; 3], [f64; 3], f64)> = contacts
+        let dtype = np.call_method1("dtype", (vec![("body_a", "U96"), ("body_b", "U96"), ("pad", "i8"), ("node", "i8"), ("point", "(3,)f8"), ("normal", "(3,)f8"), ("gap", "f8"), ("id", "U96")],))?;
+        let rows: Vec<(String, String, i64, i64, [f64; 3], [f64; 3], f64, String)> = contacts
             .iter()
-            .map(|(h, c)| (h.clone(), c.id.pad as i64, c.id.node as i64, c.id.body as i64, c.id.geometry as i64, [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap))
+            .map(|n| {
+                let c = &n.contact;
+                let (pad, node) = c.pad.map_or((-1, -1), |(p, k)| (p as i64, k as i64));
+                (n.a.clone(), n.b.clone(), pad, node, [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, format!("{:?}", c.key))
+            })
             .collect();
         np.call_method1("array", (rows, dtype))
     }

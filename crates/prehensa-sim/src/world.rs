@@ -72,11 +72,14 @@ pub struct ContactOptions {
     /// there); Gauss–Seidel converges much faster on hyperstatic contact sets (many hard contacts
     /// squeezing one light object), where plain sweeps stall.
     pub proximal: f64,
+    /// Whether pads on different bodies are tested against each other (the pads of a flexing
+    /// finger pressing on each other; the costliest part of detection).
+    pub pad_pad: bool,
 }
 
 impl Default for ContactOptions {
     fn default() -> Self {
-        Self { margin: 1e-3, penetration_correction: 0.2, max_sweeps: 200, tolerance: 1e-6, max_per_pair: 32, reduction_cell: 3e-3, proximal: 0.2 }
+        Self { margin: 1e-3, penetration_correction: 0.2, max_sweeps: 200, tolerance: 1e-6, max_per_pair: 32, reduction_cell: 3e-3, proximal: 0.2, pad_pad: true }
     }
 }
 

@@ -114,14 +114,20 @@ class Scene:
     def add_hand(self, hand: Hand, name: str, control: Control = "joint-pd", gain_scale: float = 1.0,
                  damping_scale: Optional[float] = None, palm_pose: Optional[ArrayLike] = None, pads: bool = True) -> None:
         """Adds a hand (with its soft pads unless pads=False); gains follow the Table III.4 rule times the scales."""
-    def add_body(self, name: str, shape: Literal["box", "sphere", "cylinder"] = "box", size: Optional[tuple[float, float, float]] = None,
+    def add_body(self, name: str, shape: Literal["box", "sphere", "cylinder", "mesh", "prism"] = "box", size: Optional[tuple[float, float, float]] = None,
                  radius: Optional[float] = None, mass: float = 1.0, pose: Optional[ArrayLike] = None, device: bool = False,
-                 material: str = "steel", length: Optional[float] = None) -> None:
-        """Adds a free rigid body, optionally driven by a 6-DOF device (35 N, 3.1 N m limits)."""
-    def add_fixed(self, name: str, shape: Literal["plane", "box", "sphere", "cylinder", "capsule"] = "plane",
+                 material: str = "steel", length: Optional[float] = None, file: Optional[Union[str, PathLike[str]]] = None,
+                 scale: float = 1.0, vertices: Optional[npt.NDArray[np.float64]] = None,
+                 triangles: Optional[npt.NDArray[np.int64]] = None, profile: Optional[npt.NDArray[np.float64]] = None) -> None:
+        """Adds a free rigid body, optionally driven by a 6-DOF device (35 N, 3.1 N m limits); a
+        'mesh' from file (.obj/.stl) or vertices/triangles, a 'prism' from a k x 2 [y, z] profile."""
+    def add_fixed(self, name: str, shape: Literal["plane", "box", "sphere", "cylinder", "capsule", "mesh", "prism"] = "plane",
                   size: Optional[tuple[float, float, float]] = None, radius: Optional[float] = None,
-                  length: Optional[float] = None, pose: Optional[ArrayLike] = None, material: str = "steel") -> None:
-        """Adds a fixed shape (a floor, a table, a support)."""
+                  length: Optional[float] = None, pose: Optional[ArrayLike] = None, material: str = "steel",
+                  file: Optional[Union[str, PathLike[str]]] = None, scale: float = 1.0,
+                  vertices: Optional[npt.NDArray[np.float64]] = None, triangles: Optional[npt.NDArray[np.int64]] = None,
+                  profile: Optional[npt.NDArray[np.float64]] = None) -> None:
+        """Adds a fixed shape (a floor, a table, a support, a press tool as a closed mesh or prism)."""
     def set_friction(self, a: str, b: str, static_mu: float, dynamic_mu: Optional[float] = None) -> None:
         """Sets the friction coefficients of a pair of surface materials."""
 
@@ -157,8 +163,8 @@ class Simulation:
         """palm_pose (4x4), q (20,), v (26,)."""
     def body_state(self, name: str) -> dict[str, npt.NDArray[np.float64]]:
         """pose (4x4), twist (6,)."""
-    def pad_contacts(self, margin: float = 1e-3, pad_pad: bool = True, max_per_pair: int = 32) -> np.ndarray:
-        """Pad contacts as a structured array (hand, pad, node, body, geometry, point, normal, gap)."""
+    def contacts(self, margin: Optional[float] = None, max_per_pair: Optional[int] = None) -> np.ndarray:
+        """The collision stage's contacts now: structured array (body_a, body_b, pad, node, point, normal, gap, id)."""
     def device_wrench(self, name: str) -> tuple[npt.NDArray[np.float64], bool]:
         """Rendered (force; moment), world frame, clamped; and whether it was clamped."""
 

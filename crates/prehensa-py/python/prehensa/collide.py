@@ -7,10 +7,13 @@ import numpy as np
 from prehensa._native import Simulation
 
 
-def contacts(sim: Simulation, margin: float = 1e-3, pad_pad: bool = True, max_per_pair: int = 32) -> np.ndarray:
-    """Pad contacts of every hand against the scene's bodies (and between its pads on different
-    links) at the current state: a structured array with fields ``hand``, ``pad``, ``node``,
-    ``body`` (scene body index, or 1 000 000 + pad for pad–pad), ``geometry``, ``point`` (3,),
-    ``normal`` (3,), ``gap`` (m). ``(hand, pad, node, body, geometry)`` identifies a contact from
-    one step to the next."""
-    return sim.pad_contacts(margin, pad_pad, max_per_pair)
+def contacts(sim: Simulation, margin: float | None = None, max_per_pair: int | None = None) -> np.ndarray:
+    """The contacts the simulation's collision stage finds at its current state — rigid shape
+    pairs (primitives and triangle meshes), pad nodes against shapes, pads against pads — the
+    same the next step will see (``margin`` in m and ``max_per_pair`` override the scene's
+    settings). A structured array with fields ``body_a``, ``body_b`` (``'articulation/geometry'``,
+    a fixed shape being ``'world/<name>'``, or ``'articulation/pad'``), ``pad`` and ``node``
+    (side a's pad and its mesh node, -1 for a rigid shape), ``point`` (3,), ``normal`` (3,) (from
+    b towards a), ``gap`` (m, negative when penetrating) and ``id`` (stable from one step to the
+    next while the contact lasts)."""
+    return sim.contacts(margin, max_per_pair)

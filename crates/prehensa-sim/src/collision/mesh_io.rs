@@ -9,6 +9,9 @@ use nalgebra::Vector3;
 
 use super::mesh_shape::{MeshShape, MeshShapeError};
 
+/// Vertices (m) and triangles read from a file.
+pub type Surface = (Vec<Vector3<f64>>, Vec<[usize; 3]>);
+
 fn fail(file: &str, what: impl Into<String>) -> MeshShapeError {
     MeshShapeError { name: file.to_string(), what: what.into() }
 }
@@ -31,7 +34,7 @@ pub fn load_mesh(path: &Path, scale: f64) -> Result<MeshShape, MeshShapeError> {
 }
 
 /// Wavefront OBJ: `v x y z` and `f a b c …` lines (1-based or negative indices, `a/t/n` forms).
-pub fn parse_obj(file: &str, text: &str) -> Result<(Vec<Vector3<f64>>, Vec<[usize; 3]>), MeshShapeError> {
+pub fn parse_obj(file: &str, text: &str) -> Result<Surface, MeshShapeError> {
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
     for (n, line) in text.lines().enumerate() {
@@ -66,7 +69,7 @@ pub fn parse_obj(file: &str, text: &str) -> Result<(Vec<Vector3<f64>>, Vec<[usiz
 }
 
 /// STL, ASCII (`solid … facet … vertex x y z`) or binary (80-byte header, count, 50-byte facets).
-pub fn parse_stl(file: &str, bytes: &[u8]) -> Result<(Vec<Vector3<f64>>, Vec<[usize; 3]>), MeshShapeError> {
+pub fn parse_stl(file: &str, bytes: &[u8]) -> Result<Surface, MeshShapeError> {
     let mut corners: Vec<Vector3<f64>> = Vec::new();
     let binary_len = bytes.get(80..84).map(|c| 84 + 50 * u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as usize);
     if binary_len == Some(bytes.len()) {
@@ -89,7 +92,7 @@ pub fn parse_stl(file: &str, bytes: &[u8]) -> Result<(Vec<Vector3<f64>>, Vec<[us
                 corners.push(Vector3::new(xyz[0], xyz[1], xyz[2]));
             }
         }
-        if corners.len() % 3 != 0 {
+        if !corners.len().is_multiple_of(3) {
             return Err(fail(file, format!("{} facet corners: expected three per facet", corners.len())));
         }
     }

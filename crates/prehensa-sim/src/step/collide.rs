@@ -14,9 +14,27 @@ use crate::friction::FrictionCoefficients;
 use crate::kinematics::{forward_kinematics_into, KinematicsState};
 use crate::multibody::Shape;
 use crate::se3::Pose;
-use crate::world::{Model, State};
+use crate::world::{ContactOptions, Model, State};
 
 impl ContactPoint {
+    /// The contact as reported, with its force (N: normal, then along the two tangents).
+    pub fn reported(&self, model: &Model, force: Vector3<f64>, status: super::ContactStatus) -> super::Contact {
+        super::Contact {
+            key: self.key,
+            a: self.a,
+            b: self.b,
+            pad: self.pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
+            other_pad: self.other_pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
+            point: 0.5 * (self.point_a + self.point_b),
+            normal: self.normal,
+            tangents: self.tangents,
+            gap: self.gap,
+            force: force[0],
+            friction: nalgebra::Vector2::new(force[1], force[2]),
+            status,
+        }
+    }
+
     /// The pad ends of the contact: (pad, surface index, +1 on side a / −1 on side b).
     pub fn pad_ends(&self) -> impl Iterator<Item = (usize, usize, f64)> {
         self.pad.map(|(p, k)| (p, k, 1.0)).into_iter().chain(self.other_pad.map(|(p, k)| (p, k, -1.0)))
@@ -105,8 +123,8 @@ pub(crate) fn update_pads(model: &Model, state: &mut State, poses: &Poses) {
 }
 
 /// Finds this step's contacts.
-pub(crate) fn detect(model: &Model, state: &State, poses: &Poses, shapes: &[Placed], out: &mut Vec<ContactPoint>) {
-    let margin = model.options.contact.margin;
+pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, poses: &Poses, shapes: &[Placed], out: &mut Vec<ContactPoint>) {
+    let margin = options.margin;
     let nv = |a: usize| model.articulations[a].nv();
     out.clear();
     let mut rigid: Vec<RigidContact> = Vec::new();
@@ -153,7 +171,7 @@ pub(crate) fn detect(model: &Model, state: &State, poses: &Poses, shapes: &[Plac
             }
             surface.contacts_with(s.articulation as u32, k as u32, s.shape, &s.pose, &s.bounds, margin, &mut nodes);
         }
-        reduce_contacts(&mut nodes, model.options.contact.max_per_pair, model.options.contact.reduction_cell);
+        reduce_contacts(&mut nodes, options.max_per_pair, options.reduction_cell);
         for c in &nodes {
             let s = &shapes[c.id.geometry as usize];
             let k = pad.surface_nodes.binary_search(&(c.id.node as usize)).expect("contacts name surface nodes");
@@ -172,14 +190,15 @@ pub(crate) fn detect(model: &Model, state: &State, poses: &Poses, shapes: &[Plac
             });
         }
     }
-    pad_on_pad(model, state, poses, out);
+    if options.pad_pad {
+        pad_on_pad(model, margin, state, poses, out);
+    }
 }
 
 /// Contacts of every pad's deformed nodes with the skin of every pad on another body: the node
 /// is tested against the other skin at rest in its body frame (grid cull, then the exact search),
 /// and the other pad's current deformation at the nearest skin vertex is added to the gap.
-fn pad_on_pad(model: &Model, state: &State, poses: &Poses, out: &mut Vec<ContactPoint>) {
-    let margin = model.options.contact.margin;
+fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, out: &mut Vec<ContactPoint>) {
     // Deep enough to still find a node that has already sunk into the other pad.
     let depth = margin.max(0.0) + 5e-3;
     for (a, pa) in model.pads.iter().enumerate() {

@@ -38,7 +38,7 @@ impl<'m> ContactStages<'m> {
         update_pads(model, &mut state, &poses);
         let shapes = placed_shapes(model, &poses);
         let mut contacts = Vec::new();
-        detect(model, &state, &poses, &shapes, &mut contacts);
+        detect(model, &model.options.contact, &state, &poses, &shapes, &mut contacts);
         let free = systems.iter().map(|s| s.velocity.clone()).collect();
         let n = contacts.len();
         Ok(ContactStages { model, state, poses, systems, free, contacts, blocks: Vec::new(), impulse: vec![Vector3::zeros(); n], status: vec![ContactStatus::Open; n] })

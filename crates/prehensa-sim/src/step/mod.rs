@@ -24,7 +24,7 @@ pub use report::{Contact, ContactKey, ContactStatus, Fallback, SolverReport, Ste
 
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::world::{Model, State};
 
@@ -52,6 +52,19 @@ impl Actuation {
 pub struct Inputs {
     /// Per articulation.
     pub actuation: Vec<Actuation>,
+}
+
+/// The contacts the collision stage finds at the current state with `options` (the model's own,
+/// `model.options.contact`, give what the next step sees): every rigid pair, pad node and pad–pad
+/// contact within the margin, forces zero and status open — a query, no motion. Pad surfaces
+/// are refreshed to the state's poses and deformations, as the step does.
+pub fn detect_contacts(model: &Model, options: &crate::world::ContactOptions, state: &mut State) -> Vec<Contact> {
+    let poses = collide::body_poses(model, state);
+    collide::update_pads(model, state, &poses);
+    let shapes = collide::placed_shapes(model, &poses);
+    let mut found = Vec::new();
+    collide::detect(model, options, state, &poses, &shapes, &mut found);
+    found.iter().map(|c| c.reported(model, Vector3::zeros(), ContactStatus::Open)).collect()
 }
 
 /// Advances the world by one time step.
@@ -90,7 +103,7 @@ pub fn step(model: &Model, state: &mut State, inputs: &Inputs) -> StepReport {
     collide::update_pads(model, state, &poses);
     let shapes = collide::placed_shapes(model, &poses);
     let mut found = Vec::new();
-    collide::detect(model, state, &poses, &shapes, &mut found);
+    collide::detect(model, &model.options.contact, state, &poses, &shapes, &mut found);
     lap(&mut report, "collision");
     let mut blocks = assemble::assemble(model, state, &poses, &systems, &found);
     // Warm start: last step's impulse of the same contact, kept inside this step's cone.
@@ -124,25 +137,7 @@ pub fn step(model: &Model, state: &mut State, inputs: &Inputs) -> StepReport {
     warm.sort_unstable_by(|x, y| x.0.cmp(&y.0));
     warm.dedup_by(|x, y| x.0 == y.0);
     state.warm_start = warm;
-    report.contacts = found
-        .iter()
-        .zip(&impulse)
-        .zip(&status)
-        .map(|((c, p), s)| Contact {
-            key: c.key,
-            a: c.a,
-            b: c.b,
-            pad: c.pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
-            other_pad: c.other_pad.map(|(pad, k)| (pad, model.pads[pad].surface_nodes[k])),
-            point: 0.5 * (c.point_a + c.point_b),
-            normal: c.normal,
-            tangents: c.tangents,
-            gap: c.gap,
-            force: p[0] / h,
-            friction: Vector2::new(p[1], p[2]) / h,
-            status: *s,
-        })
-        .collect();
+    report.contacts = found.iter().zip(&impulse).zip(&status).map(|((c, p), s)| c.reported(model, p / h, *s)).collect();
     lap(&mut report, "deformation");
     for (i, art) in model.articulations.iter().enumerate() {
         if failures[i].is_none() {
