@@ -35,6 +35,9 @@ pub struct SceneHand {
     /// Whether the hand carries its soft pads (finite-element, in the contact solve); without
     /// them only its bone capsules and palm box touch things.
     pub pads: bool,
+    /// Whether the hand's rigid shapes of non-adjacent bones collide with each other (the
+    /// fingers of a hand without pads; with pads, their pad–pad contact covers it).
+    pub self_collision: bool,
 }
 
 /// A rigid body's shape and size.
@@ -178,7 +181,7 @@ impl Scene {
 
     /// Adds a hand with its pads.
     pub fn add_hand(&mut self, name: &str, hand: Hand, control: FingerControl, gain_scale: f64, damping_scale: f64, palm_pose: Pose) {
-        self.hands.push(SceneHand { name: name.into(), hand, control, gain_scale, damping_scale, palm_pose, pads: true });
+        self.hands.push(SceneHand { name: name.into(), hand, control, gain_scale, damping_scale, palm_pose, pads: true, self_collision: false });
     }
 
     /// Adds a fixed shape.
@@ -226,7 +229,7 @@ impl Scene {
                 scene.gravity = Vector3::from(g);
             }
         }
-        let hand_keys = ["name", "side", "model", "hand_length_m", "sex", "percentile", "control", "gain_scale", "damping_scale", "palm_position_m", "palm_rpy_deg", "pads"];
+        let hand_keys = ["name", "side", "model", "hand_length_m", "sex", "percentile", "control", "gain_scale", "damping_scale", "palm_position_m", "palm_rpy_deg", "pads", "self_collision"];
         for (p, t) in entries(&mut r, &root, "hand") {
             r.unknown_keys(t, &p, &hand_keys);
             let name = r.string(t, &p, "name");
@@ -261,8 +264,12 @@ impl Scene {
             });
             if let (Some(name), Some(hand), Some(control), Some(gain_scale), Some(damping_scale), Some(pose)) = (name, hand, control, gain_scale, damping_scale, pose) {
                 scene.add_hand(&name, hand, control, gain_scale, damping_scale, pose);
+                let added = scene.hands.last_mut().expect("just added");
                 if let Some(pads) = boolean_or(&mut r, t, &p, "pads", true) {
-                    scene.hands.last_mut().expect("just added").pads = pads;
+                    added.pads = pads;
+                }
+                if let Some(on) = boolean_or(&mut r, t, &p, "self_collision", false) {
+                    added.self_collision = on;
                 }
             }
         }

@@ -165,6 +165,7 @@ impl Simulation {
         model.friction = scene.friction.clone();
         let cache = default_cache_dir();
         for (h, sh) in scene.hands.iter().zip(&hands) {
+            model.set_self_collision(sh.articulation, h.self_collision)?;
             if !h.pads {
                 continue;
             }

@@ -142,3 +142,37 @@ fn a_convex_hull_mesh_gives_the_same_contacts_as_the_box() {
         assert!((x.2 - y.2).abs() < 1e-12, "{x:?} vs {y:?}");
     }
 }
+
+#[test]
+fn a_hand_without_pads_collides_with_itself_when_asked() {
+    let hand = Hand::default_hand(Side::Right);
+    let spread = |sim: &mut Simulation, inward: bool| {
+        // Index and ring abducted to their widest limit (onto the middle finger), or at rest.
+        let limits = hand.joint_limits();
+        let mut q = vec![0.0; 20];
+        q[dof_index(Finger::Thumb, 2)] = 10f64.to_radians();
+        if inward {
+            let (index, ring) = (dof_index(Finger::Index, 0), dof_index(Finger::Ring, 0));
+            q[index] = if limits[index].0.abs() > limits[index].1.abs() { limits[index].0 } else { limits[index].1 };
+            q[ring] = if limits[ring].0.abs() > limits[ring].1.abs() { limits[ring].0 } else { limits[ring].1 };
+        }
+        sim.place_hand("right", &q).unwrap();
+        let model = sim.model().clone();
+        let mut state = sim.state().clone();
+        detect_contacts(&model, &ContactOptions { margin: 0.0, ..Default::default() }, &mut state).iter().filter(|c| matches!(c.key, ContactKey::Rigid { .. }) && c.a.0 == 0 && c.b.0 == 0).count()
+    };
+    for on in [false, true] {
+        let mut scene = Scene::new();
+        scene.add_hand("right", hand.clone(), FingerControl::JointPd, 1.0, 1.0, Pose::identity());
+        scene.hands[0].pads = false;
+        scene.hands[0].self_collision = on;
+        let mut sim = Simulation::new(&scene).unwrap();
+        assert_eq!(spread(&mut sim, false), 0, "bones touch at rest");
+        let crossing = spread(&mut sim, true);
+        if on {
+            assert!(crossing > 0, "no bone contact with the fingers pressed together");
+        } else {
+            assert_eq!(crossing, 0);
+        }
+    }
+}

@@ -398,10 +398,11 @@ impl PyScene {
     /// Adds a hand driven by `control` ('joint-pd', 'joint-pid', 'fingertip-pd'), its coupling
     /// stiffness scaled by `gain_scale` and damping by `damping_scale` (default: `gain_scale`)
     /// from the Table III.4 design, the palm starting at `palm_pose` (4×4, world); `pads=False`
-    /// leaves out the soft pads (only bone capsules and the palm box touch things).
-    #[pyo3(signature = (hand, name, control = "joint-pd", gain_scale = 1.0, damping_scale = None, palm_pose = None, pads = true))]
+    /// leaves out the soft pads (only bone capsules and the palm box touch things);
+    /// `self_collision=True` makes the hand's non-adjacent bones collide with each other.
+    #[pyo3(signature = (hand, name, control = "joint-pd", gain_scale = 1.0, damping_scale = None, palm_pose = None, pads = true, self_collision = false))]
     #[allow(clippy::too_many_arguments)]
-    fn add_hand(&mut self, hand: &PyHand, name: &str, control: &str, gain_scale: f64, damping_scale: Option<f64>, palm_pose: Option<&Bound<'_, PyAny>>, pads: bool) -> PyResult<()> {
+    fn add_hand(&mut self, hand: &PyHand, name: &str, control: &str, gain_scale: f64, damping_scale: Option<f64>, palm_pose: Option<&Bound<'_, PyAny>>, pads: bool, self_collision: bool) -> PyResult<()> {
         let control = FingerControl::parse(control).ok_or_else(|| value_error(format!("control: expected joint-pd, joint-pid or fingertip-pd, got '{control}'")))?;
         let damping_scale = damping_scale.unwrap_or(gain_scale);
         if !(gain_scale > 0.0 && damping_scale > 0.0) {
@@ -412,7 +413,9 @@ impl PyScene {
         }
         let pose = palm_pose.map(|p| pose_from(p, "palm_pose")).transpose()?.unwrap_or_default();
         self.scene.add_hand(name, hand.hand.clone(), control, gain_scale, damping_scale, pose);
-        self.scene.hands.last_mut().expect("just added").pads = pads;
+        let added = self.scene.hands.last_mut().expect("just added");
+        added.pads = pads;
+        added.self_collision = self_collision;
         Ok(())
     }
 

@@ -167,9 +167,31 @@ pub struct Model {
     pub pads: Vec<PadModel>,
     /// Friction coefficients by surface material pair.
     pub friction: FrictionTable,
+    /// Per articulation, the body pairs whose rigid shapes are tested against each other (empty:
+    /// no self-collision, the default); see [`Model::set_self_collision`].
+    pub self_pairs: Vec<std::collections::BTreeSet<(usize, usize)>>,
 }
 
 impl Model {
+    /// Turns the self-collision of an articulation's rigid shapes on or off: on, every pair of
+    /// its bodies that carry shapes is tested except a body with its parent and with its
+    /// grandparent across a massless connector (they share a joint); pads keep their own
+    /// pad–pad test.
+    pub fn set_self_collision(&mut self, articulation: usize, on: bool) -> Result<(), ModelError> {
+        let art = self.articulations.get(articulation).ok_or_else(|| ModelError::Contact(format!("self-collision: articulation {articulation} does not exist")))?;
+        let bodies = art.body.bodies();
+        let adjacent = crate::collision::broad::adjacent_pairs(&art.body);
+        self.self_pairs[articulation] = if on {
+            (0..bodies.len())
+                .flat_map(|i| (i + 1..bodies.len()).map(move |j| (i, j)))
+                .filter(|&(i, j)| !bodies[i].geometries.is_empty() && !bodies[j].geometries.is_empty() && !adjacent.contains(&(i, j)))
+                .collect()
+        } else {
+            Default::default()
+        };
+        Ok(())
+    }
+
     /// Checks and assembles a model.
     pub fn new(articulations: Vec<ArticulationModel>, options: StepOptions) -> Result<Model, ModelError> {
         if !(1e-4..=1e-2).contains(&options.timestep) {
@@ -187,7 +209,8 @@ impl Model {
         if !(c.margin >= 0.0 && c.margin.is_finite()) || !(0.0..=1.0).contains(&c.penetration_correction) || c.max_sweeps == 0 || !(c.tolerance > 0.0) || !(c.reduction_cell > 0.0) || !(c.proximal >= 0.0 && c.proximal.is_finite()) {
             return Err(ModelError::Contact(format!("expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}")));
         }
-        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard() })
+        let self_pairs = vec![Default::default(); articulations.len()];
+        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard(), self_pairs })
     }
 
     /// Adds a pad, checking it against the articulations.

@@ -231,3 +231,51 @@ fn a_solve_stopped_at_its_cap_is_reported_unconverged() {
     assert!(!report.solver.converged && report.solver.residual > 1e-12, "{:?}", report.solver);
     assert!(report.fallbacks.is_empty());
 }
+
+/// A link falling about a hinge onto a block carried by its own articulation's base: with
+/// self-collision on it comes to rest where its capsule end touches the block's top, in closed
+/// form; off, it swings through.
+#[test]
+fn self_collision_stops_a_link_on_its_own_base() {
+    use prehensa_sim::Geometry;
+    use prehensa_sim::Shape;
+    let capsule = |name: &str| Geometry { name: name.into(), shape: Shape::Capsule { radius: 0.01, half_length: 0.05 }, pose: Pose::from_translation(Vector3::new(0.05, 0.0, 0.0)), material: "steel".into() };
+    let link = |name: &str, parent, x, range: f64| Body {
+        name: name.into(),
+        parent: Some(parent),
+        joint: Joint { name: format!("{name}_joint"), kind: JointKind::Revolute { axis: Vector3::y(), lower: -range, upper: range }, placement: Pose::from_translation(Vector3::new(x, 0.0, 0.0)) },
+        inertia: Inertia::solid_cylinder_along_x(1000.0, 0.01, 0.1),
+        geometries: vec![capsule(&format!("{name}_capsule"))],
+    };
+    // Block top at z = −0.03, from x = 0.13 to 0.25; the first link held level by its limits.
+    let block = Geometry { name: "block".into(), shape: Shape::Box { half_extents: Vector3::new(0.06, 0.05, 0.085) }, pose: Pose::from_translation(Vector3::new(0.19, 0.0, -0.115)), material: "steel".into() };
+    let arm = MultiBody::new("arm", vec![
+        Body { name: "base".into(), parent: None, joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() }, inertia: Inertia::zero(), geometries: vec![block] },
+        link("l1", 0, 0.0, 1e-3),
+        link("l2", 1, 0.1, 3.0),
+    ])
+    .unwrap();
+    for on in [true, false] {
+        let mut model = model_of(arm.clone(), Base::Fixed, 1e-3);
+        model.set_self_collision(0, on).unwrap();
+        assert_eq!(model.self_pairs[0].iter().copied().collect::<Vec<_>>(), if on { vec![(0, 2)] } else { vec![] }, "only base–l2 is not adjacent");
+        let mut state = State::new(&model, &[]);
+        let mut last = None;
+        for _ in 0..1500 {
+            last = Some(step(&model, &mut state, &Inputs { actuation: vec![] }));
+        }
+        let angle = state.articulations[0].q[1];
+        let report = last.unwrap();
+        if on {
+            // The capsule's end touches z = −0.03 when 0.1 sin q1 + 0.1 sin(q1 + q2) + 0.01 = 0.03
+            // (q1 sags to its 1 mrad limit).
+            let q1 = state.articulations[0].q[0];
+            let expected = (0.2 - q1.sin()).asin() - q1;
+            assert!((angle - expected).abs() < 1e-6, "rests at {angle} rad, expected {expected}");
+            let touching: Vec<_> = report.contacts.iter().filter(|c| c.force > 0.0).collect();
+            assert!(!touching.is_empty() && touching.iter().all(|c| c.a.0 == 0 && c.b.0 == 0 && c.gap > -1e-6), "{touching:?}");
+        } else {
+            assert!(angle > 1.0, "swung to {angle}");
+        }
+    }
+}

@@ -112,8 +112,10 @@ class Scene:
     @property
     def body_names(self) -> list[str]: ...
     def add_hand(self, hand: Hand, name: str, control: Control = "joint-pd", gain_scale: float = 1.0,
-                 damping_scale: Optional[float] = None, palm_pose: Optional[ArrayLike] = None, pads: bool = True) -> None:
-        """Adds a hand (with its soft pads unless pads=False); gains follow the Table III.4 rule times the scales."""
+                 damping_scale: Optional[float] = None, palm_pose: Optional[ArrayLike] = None, pads: bool = True,
+                 self_collision: bool = False) -> None:
+        """Adds a hand (with its soft pads unless pads=False; its non-adjacent bones colliding if
+        self_collision=True); gains follow the Table III.4 rule times the scales."""
     def add_body(self, name: str, shape: Literal["box", "sphere", "cylinder", "mesh", "prism"] = "box", size: Optional[tuple[float, float, float]] = None,
                  radius: Optional[float] = None, mass: float = 1.0, pose: Optional[ArrayLike] = None, device: bool = False,
                  material: str = "steel", length: Optional[float] = None, file: Optional[Union[str, PathLike[str]]] = None,

@@ -1,8 +1,8 @@
 //! Collision stage: the contacts of this step, between the rigid shapes of different
-//! articulations (parry3d manifolds), between each pad's deformed surface nodes and the shapes of
-//! the other articulations (signed distances, thesis §IV.2), reduced per pair, and between the
-//! nodes of one pad and the skin of another on a different body (the pads of a flexing finger
-//! pressing on each other, Fig. IV.104).
+//! articulations and of non-adjacent bodies of one with self-collision on (parry3d manifolds),
+//! between each pad's deformed surface nodes and the shapes of the other articulations (signed
+//! distances, thesis §IV.2), reduced per pair, and between the nodes of one pad and the skin of
+//! another on a different body (the pads of a flexing finger pressing on each other, Fig. IV.104).
 
 use nalgebra::Vector3;
 
@@ -132,7 +132,12 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
     let mut converted: Vec<Option<PlacedParry>> = (0..shapes.len()).map(|_| None).collect();
     for (i, sa) in shapes.iter().enumerate() {
         for (j, sb) in shapes.iter().enumerate().skip(i + 1) {
-            if sa.articulation == sb.articulation || nv(sa.articulation) + nv(sb.articulation) == 0 || !sa.bounds.inflated(margin).overlaps(&sb.bounds) {
+            let pair_tested = if sa.articulation == sb.articulation {
+                model.self_pairs[sa.articulation].contains(&(sa.body.min(sb.body), sa.body.max(sb.body)))
+            } else {
+                nv(sa.articulation) + nv(sb.articulation) > 0
+            };
+            if !pair_tested || !sa.bounds.inflated(margin).overlaps(&sb.bounds) {
                 continue;
             }
             rigid.clear();
