@@ -85,9 +85,10 @@ const PALM_PAD_FRACTIONS: [([f64; 3], [f64; 3]); 3] = [
 /// Default pads: human tissue, 4 cells across an ellipsoid, 1 through a shell, 0.5 mm attachment —
 /// the real-time meshing (4 320 tetrahedra for the whole hand; the pulp's force at 2.5 mm is
 /// within 2 % of the finer meshes', see `docs/pads.md`); finer meshes by raising both.
-pub fn default_pads(palm: &PalmSpec) -> PadsSpec {
+pub fn default_pads(palm: &PalmSpec, fingers: &[FingerSpec; 5]) -> PadsSpec {
     let dims = Vector3::new(palm.length, palm.width, palm.thickness);
     PadsSpec {
+        fingers: PadsSpec::derived_finger_pads(fingers),
         material: PadMaterial::Human,
         resolution: 4,
         shell_resolution: 1,
@@ -208,13 +209,14 @@ pub fn hand_from_length(hand_length: f64) -> Result<HandSpec, AnthropometryError
             }
         })
         .collect();
+    let fingers: [FingerSpec; 5] = fingers.try_into().expect("five fingers");
     Ok(HandSpec {
         name: format!("anthropometric-{:.1}mm", hl * 1e3),
         side: Side::Right,
         tissue_density: TISSUE_DENSITY,
         palm,
-        fingers: fingers.try_into().expect("five fingers"),
-        pads: default_pads(&palm),
+        pads: default_pads(&palm, &fingers),
+        fingers,
     })
 }
 

@@ -10,16 +10,18 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use prehensa_sim::config::{ConfigError, Problem, Reader};
-use toml::Table;
+use toml::{Table, Value};
 
 use crate::anatomy::{Finger, Side};
-use crate::spec::{FingerSpec, HandSpec, PadMaterial, PadsSpec, PalmPadSpec, PalmSpec, SegmentSpec};
+use crate::spec::{FingerPadSpec, FingerSpec, HandSpec, PadMaterial, PadsSpec, PalmPadSpec, PalmSpec, SegmentSpec};
 
 /// What these files are called in messages.
 const WHAT: &str = "hand model";
 
 const TOP_KEYS: [&str; 10] = ["name", "side", "tissue_density_kg_m3", "palm", "thumb", "index", "middle", "ring", "little", "pads"];
-const PAD_KEYS: [&str; 5] = ["material", "resolution", "shell_resolution", "attach_mm", "palm"];
+const PAD_KEYS: [&str; 10] = ["material", "resolution", "shell_resolution", "attach_mm", "palm", "thumb", "index", "middle", "ring", "little"];
+const PULP_KEYS: [&str; 3] = ["kind", "centre_mm", "semi_axes_mm"];
+const SHELL_KEYS: [&str; 6] = ["kind", "start_mm", "length_mm", "inner_radius_mm", "outer_radius_mm", "arc_deg"];
 const PALM_PADS: [&str; 3] = ["thenar", "hypothenar", "metacarpal"];
 const PALM_KEYS: [&str; 3] = ["length_mm", "width_mm", "thickness_mm"];
 const SEGMENT_KEYS: [&str; 3] = ["length_mm", "bone_radius_mm", "flesh_radius_mm"];
@@ -99,17 +101,84 @@ pub fn parse_hand_spec(text: &str, file: &str) -> Result<HandSpec, ConfigError> 
         Some(PalmSpec { length: length? * 1e-3, width: width? * 1e-3, thickness: thickness? * 1e-3 })
     });
     let fingers: Vec<Option<FingerSpec>> = Finger::ALL.iter().map(|&f| read_finger(&mut r, &root, f)).collect();
+    let finger_pads = read_finger_pads(&mut r, &root);
     let pads = read_pads(&mut r, &root);
     r.finish(file, WHAT)?;
-    let fingers: Vec<FingerSpec> = fingers.into_iter().map(|f| f.expect("no problems means every finger was read")).collect();
+    let fingers: [FingerSpec; 5] = fingers.into_iter().map(|f| f.expect("no problems means every finger was read")).collect::<Vec<_>>().try_into().expect("five fingers");
+    let mut pads = pads.expect("checked");
+    // A segment the file gives no pad for gets the thesis's, from its size.
+    let derived = PadsSpec::derived_finger_pads(&fingers);
+    pads.fingers = std::array::from_fn(|f| std::array::from_fn(|s| finger_pads[f][s].unwrap_or(derived[f][s])));
     Ok(HandSpec {
         name: name.expect("checked"),
         side: side.expect("checked"),
         tissue_density: density.expect("checked"),
         palm: palm.expect("checked"),
-        fingers: fingers.try_into().expect("five fingers"),
-        pads: pads.expect("checked"),
+        fingers,
+        pads,
     })
+}
+
+/// The `[pads.<finger>.<segment>]` tables: `kind = "pulp"` (`centre_mm`, `semi_axes_mm`),
+/// `"shell"` (`start_mm`, `length_mm`, `inner_radius_mm`, `outer_radius_mm`, `arc_deg`) or
+/// `"none"`; `None` where the file has no table (the thesis's pad is derived then).
+fn read_finger_pads(r: &mut Reader, root: &Table) -> [[Option<Option<FingerPadSpec>>; 3]; 5] {
+    let mut out = [[None; 3]; 5];
+    let Some(Value::Table(pads)) = root.get("pads") else { return out };
+    for finger in Finger::ALL {
+        let Some(value) = pads.get(finger.name()) else { continue };
+        let prefix = format!("pads.{}", finger.name());
+        let Value::Table(ft) = value else {
+            r.problem(&prefix, format!("expected a table of segment pads, got {}", value.type_str()));
+            continue;
+        };
+        r.unknown_keys(ft, &prefix, &finger.segment_names());
+        for (s, seg) in finger.segment_names().iter().enumerate() {
+            let Some(t) = r.table_if_present(ft, &prefix, seg) else { continue };
+            let p = Reader::path(&prefix, seg);
+            let kind = r.choice(t, &p, "kind", None, |k| ["pulp", "shell", "none"].contains(&k).then(|| k.to_string()), "\"pulp\", \"shell\" or \"none\"");
+            out[finger.index()][s] = match kind.as_deref() {
+                Some("none") => {
+                    r.unknown_keys(t, &p, &["kind"]);
+                    Some(None)
+                }
+                Some("pulp") => {
+                    r.unknown_keys(t, &p, &PULP_KEYS);
+                    let centre = r.numbers::<3>(t, &p, "centre_mm");
+                    let axes = r.numbers::<3>(t, &p, "semi_axes_mm");
+                    if let Some(a) = axes.filter(|a| a.iter().any(|x| *x <= 0.0)) {
+                        r.problem(&format!("{p}.semi_axes_mm"), format!("expected three positive semi-axes in mm, got {a:?}"));
+                        continue;
+                    }
+                    centre.zip(axes).map(|(c, a)| Some(FingerPadSpec::Pulp { centre: Vector3::from(c) * 1e-3, semi_axes: Vector3::from(a) * 1e-3 }))
+                }
+                Some(_) => {
+                    r.unknown_keys(t, &p, &SHELL_KEYS);
+                    let start = r.number(t, &p, "start_mm");
+                    let length = r.positive(t, &p, "length_mm", "length in mm");
+                    let inner = r.positive(t, &p, "inner_radius_mm", "radius in mm");
+                    let outer = r.positive(t, &p, "outer_radius_mm", "radius in mm");
+                    let arc = r.positive(t, &p, "arc_deg", "angle in degrees");
+                    if let (Some(i), Some(o)) = (inner, outer) {
+                        if o <= i {
+                            r.problem(&format!("{p}.outer_radius_mm"), format!("expected more than inner_radius_mm ({i}), got {o}"));
+                            continue;
+                        }
+                    }
+                    if let Some(a) = arc.filter(|a| *a > 360.0) {
+                        r.problem(&format!("{p}.arc_deg"), format!("expected at most 360°, got {a}"));
+                        continue;
+                    }
+                    match (start, length, inner, outer, arc) {
+                        (Some(st), Some(l), Some(i), Some(o), Some(a)) => Some(Some(FingerPadSpec::Shell { start: st * 1e-3, length: l * 1e-3, inner_radius: i * 1e-3, outer_radius: o * 1e-3, arc: a.to_radians() })),
+                        _ => None,
+                    }
+                }
+                None => None,
+            };
+        }
+    }
+    out
 }
 
 fn read_count(r: &mut Reader, t: &Table, prefix: &str, key: &str, range: std::ops::RangeInclusive<usize>) -> Option<usize> {
@@ -151,7 +220,8 @@ fn read_pads(r: &mut Reader, root: &Table) -> Option<PadsSpec> {
         let pads: Vec<PalmPadSpec> = pads.into_iter().collect::<Option<_>>()?;
         pads.try_into().ok()
     });
-    Some(PadsSpec { material: material?, resolution: resolution?, shell_resolution: shell_resolution?, attach_distance: attach? * 1e-3, palm: palm? })
+    // The finger pads are read by `read_finger_pads` and filled in once the fingers are known.
+    Some(PadsSpec { material: material?, resolution: resolution?, shell_resolution: shell_resolution?, attach_distance: attach? * 1e-3, palm: palm?, fingers: [[None; 3]; 5] })
 }
 
 /// Reads and checks a model file.
@@ -183,6 +253,23 @@ pub fn write_hand_spec(spec: &HandSpec) -> String {
         let c = p.centre.map(mm);
         let a = p.semi_axes.map(mm);
         let _ = writeln!(out, "[pads.palm.{name}]\ncentre_mm = [{}, {}, {}]\nsemi_axes_mm = [{}, {}, {}]", c[0], c[1], c[2], a[0], a[1], a[2]);
+    }
+    for finger in Finger::ALL {
+        for (seg, pad) in finger.segment_names().iter().zip(&pads.fingers[finger.index()]) {
+            let head = format!("[pads.{}.{seg}]", finger.name());
+            let _ = match pad {
+                None => writeln!(out, "{head}\nkind = \"none\""),
+                Some(FingerPadSpec::Pulp { centre, semi_axes }) => {
+                    let (c, a) = (centre.map(mm), semi_axes.map(mm));
+                    writeln!(out, "{head}\nkind = \"pulp\"\ncentre_mm = [{}, {}, {}]\nsemi_axes_mm = [{}, {}, {}]", c[0], c[1], c[2], a[0], a[1], a[2])
+                }
+                Some(FingerPadSpec::Shell { start, length, inner_radius, outer_radius, arc }) => writeln!(
+                    out,
+                    "{head}\nkind = \"shell\"\nstart_mm = {}\nlength_mm = {}\ninner_radius_mm = {}\nouter_radius_mm = {}\narc_deg = {}",
+                    mm(*start), mm(*length), mm(*inner_radius), mm(*outer_radius), deg(*arc)
+                ),
+            };
+        }
     }
     for f in &spec.fingers {
         let name = f.finger.name();

@@ -9,7 +9,7 @@ use prehensa_sim::se3::rotation_about_axis;
 
 use crate::anatomy::{Finger, Side};
 use crate::hand::Hand;
-use crate::spec::{PadMaterial, SegmentSpec};
+use crate::spec::{FingerPadSpec, PadMaterial};
 
 /// Young's modulus of the human default, Pa: the low end of the 0.07–0.2 MPa effective moduli
 /// reported from Hertz fits to in-vivo finger contact, which keeps the default pulp under the
@@ -75,16 +75,12 @@ fn mirror_if_left(mesh: TetMesh, side: Side, described: Side) -> Result<TetMesh,
     Ok(TetMesh::new(nodes, mesh.tets().to_vec())?)
 }
 
-fn finger_pad(segment: &SegmentSpec, distal: bool, resolution: usize, shell_resolution: usize) -> Result<TetMesh, FemError> {
-    let (l, rb, rf) = (segment.length, segment.bone_radius, segment.flesh_radius);
-    let mesh = if distal {
-        // Pulp: an ellipsoid under the distal half of the phalanx, shifted palmar (−z).
-        let semi = Vector3::new(0.55 * l, 0.95 * rf, 0.85 * rf);
-        let centre = Vector3::new(0.55 * l, 0.0, -0.3 * (rf - rb));
-        TetMesh::ellipsoid(semi, resolution)?.mapped(|p| p + centre)?
-    } else {
-        // Phalangeal pad: the palmar half shell between bone and skin over the middle 80 %.
-        TetMesh::cylindrical_shell(rb, rf, 0.8 * l, std::f64::consts::PI, shell_resolution)?.mapped(|p| p + Vector3::new(0.1 * l, 0.0, 0.0))?
+fn finger_pad(pad: &FingerPadSpec, resolution: usize, shell_resolution: usize) -> Result<TetMesh, FemError> {
+    let mesh = match *pad {
+        FingerPadSpec::Pulp { centre, semi_axes } => TetMesh::ellipsoid(semi_axes, resolution)?.mapped(|p| p + centre)?,
+        FingerPadSpec::Shell { start, length, inner_radius, outer_radius, arc } => {
+            TetMesh::cylindrical_shell(inner_radius, outer_radius, length, arc, shell_resolution)?.mapped(|p| p + Vector3::new(start, 0.0, 0.0))?
+        }
     };
     Ok(mesh)
 }
@@ -100,13 +96,19 @@ impl Hand {
         for finger in Finger::ALL {
             let f = spec.finger(finger);
             for (s, seg_name) in finger.segment_names().iter().enumerate() {
-                // The thumb metacarpal lies under the thenar pad.
-                if finger == Finger::Thumb && s == 0 {
-                    continue;
-                }
+                let Some(pad) = &pads.fingers[finger.index()][s] else { continue };
                 let seg = &f.segments[s];
-                let mesh = mirror_if_left(finger_pad(seg, s == 2, pads.resolution, pads.shell_resolution)?, self.side(), spec.side)?;
-                let fixed = (0..mesh.nodes().len()).filter(|&v| distance_to_axis(&mesh.nodes()[v], seg.length) <= seg.bone_radius + attach).collect();
+                let mesh = mirror_if_left(finger_pad(pad, pads.resolution, pads.shell_resolution)?, self.side(), spec.side)?;
+                // Held where it lies on the bone: within the attachment distance of the bone
+                // capsule, or of a shell's inner surface.
+                let on_bone = match *pad {
+                    FingerPadSpec::Shell { inner_radius, .. } => inner_radius.max(seg.bone_radius),
+                    FingerPadSpec::Pulp { .. } => seg.bone_radius,
+                };
+                let fixed: Vec<usize> = (0..mesh.nodes().len()).filter(|&v| distance_to_axis(&mesh.nodes()[v], seg.length) <= on_bone + attach).collect();
+                if fixed.is_empty() {
+                    return Err(FemError::Solve(prehensa_sim::fem::SolveError::Input(format!("pad {}_{seg_name}: no node lies within {attach} m of the bone, nothing holds it (move it onto the bone)", finger.name()))));
+                }
                 out.push(Pad { name: format!("{}_{seg_name}_pad", finger.name()), link: format!("{}_{seg_name}", finger.name()), mesh, fixed, material, formulation });
             }
         }

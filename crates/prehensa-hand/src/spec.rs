@@ -81,6 +81,46 @@ pub struct PalmPadSpec {
     pub semi_axes: Vector3<f64>,
 }
 
+/// A finger segment's pad, in the segment's link frame (x along the bone from its joint, z
+/// dorsal).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FingerPadSpec {
+    /// A fingertip pulp: an ellipsoid.
+    Pulp {
+        /// Centre, metres.
+        centre: Vector3<f64>,
+        /// Semi-axes along the link axes, metres.
+        semi_axes: Vector3<f64>,
+    },
+    /// A phalangeal pad: a shell around the bone axis, centred on the palmar side (−z).
+    Shell {
+        /// Where it starts along the bone, metres.
+        start: f64,
+        /// Its length along the bone, metres.
+        length: f64,
+        /// Inner radius (on the bone), metres.
+        inner_radius: f64,
+        /// Outer radius (the skin), metres.
+        outer_radius: f64,
+        /// Angle it wraps around the bone, radians (π: the palmar half).
+        arc: f64,
+    },
+}
+
+impl FingerPadSpec {
+    /// The thesis's placement from a segment's size: a pulp under the distal half of a distal
+    /// phalanx (semi-axes 0.55 L, 0.95 r, 0.85 r, shifted palmar by 0.3 (r − r_bone)); else a
+    /// palmar half shell from bone to skin over the middle 80 %.
+    pub fn derived(segment: &SegmentSpec, distal: bool) -> FingerPadSpec {
+        let (l, rb, rf) = (segment.length, segment.bone_radius, segment.flesh_radius);
+        if distal {
+            FingerPadSpec::Pulp { centre: Vector3::new(0.55 * l, 0.0, -0.3 * (rf - rb)), semi_axes: Vector3::new(0.55 * l, 0.95 * rf, 0.85 * rf) }
+        } else {
+            FingerPadSpec::Shell { start: 0.1 * l, length: 0.8 * l, inner_radius: rb, outer_radius: rf, arc: std::f64::consts::PI }
+        }
+    }
+}
+
 /// The soft pads: fingertip pulps, phalangeal pads, palm pads (thesis §I.5, §IV.4).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PadsSpec {
@@ -94,6 +134,17 @@ pub struct PadsSpec {
     pub attach_distance: f64,
     /// Thenar, hypothenar and metacarpo-phalangeal pads.
     pub palm: [PalmPadSpec; 3],
+    /// Each finger's pads, segment by segment ([`Finger::ALL`] order; `None`: no pad there, as
+    /// on the thumb metacarpal, which lies under the thenar pad).
+    pub fingers: [[Option<FingerPadSpec>; 3]; 5],
+}
+
+impl PadsSpec {
+    /// The thesis's finger pads for these fingers ([`FingerPadSpec::derived`]; none on the thumb
+    /// metacarpal).
+    pub fn derived_finger_pads(fingers: &[FingerSpec; 5]) -> [[Option<FingerPadSpec>; 3]; 5] {
+        std::array::from_fn(|f| std::array::from_fn(|s| (!(fingers[f].finger == Finger::Thumb && s == 0)).then(|| FingerPadSpec::derived(&fingers[f].segments[s], s == 2))))
+    }
 }
 
 /// Everything that defines one hand.

@@ -157,3 +157,60 @@ fn syntax_errors_and_missing_files_are_reported() {
     let err = Hand::load(std::path::Path::new("models/does-not-exist.toml"), None).unwrap_err().to_string();
     assert!(err.contains("models/does-not-exist.toml") && err.contains("cannot read"), "{err}");
 }
+
+/// The default file with one section's text replaced.
+fn edited(old: &str, new: &str) -> String {
+    assert!(DEFAULT_MODEL_TOML.contains(old), "default file lacks {old:?}");
+    DEFAULT_MODEL_TOML.replacen(old, new, 1)
+}
+
+#[test]
+fn finger_pads_are_placed_and_sized_by_the_file() {
+    use prehensa_hand::spec::{FingerPadSpec, PadsSpec};
+    let default = Hand::default_hand(Side::Right);
+    // The default file writes every finger pad out; they are the thesis's rule on its segments.
+    let derived = PadsSpec::derived_finger_pads(&default.spec().fingers);
+    for (f, (given, rule)) in default.spec().pads.fingers.iter().zip(&derived).enumerate() {
+        for (s, (g, d)) in given.iter().zip(rule).enumerate() {
+            match (g, d) {
+                (Some(FingerPadSpec::Pulp { centre: c1, semi_axes: a1 }), Some(FingerPadSpec::Pulp { centre: c2, semi_axes: a2 })) => assert!((c1 - c2).norm() < 1e-12 && (a1 - a2).norm() < 1e-12),
+                (Some(FingerPadSpec::Shell { start: s1, length: l1, .. }), Some(FingerPadSpec::Shell { start: s2, length: l2, .. })) => assert!((s1 - s2).abs() < 1e-12 && (l1 - l2).abs() < 1e-12),
+                (None, None) => {}
+                other => panic!("finger {f} segment {s}: {other:?}"),
+            }
+        }
+    }
+    // Doubling the index pulp's semi-axes in the file gives a pulp of 8 times the volume; a
+    // segment set to "none" loses its pad.
+    let pulp_volume = |hand: &Hand| hand.pads().unwrap().iter().find(|p| p.name == "index_distal_pad").map(|p| p.mesh.volume());
+    let text = edited("[pads.index.distal]\nkind = \"pulp\"\ncentre_mm = [11.77, 0, -1.53]\nsemi_axes_mm = [11.77, 8.835, 7.905]", "[pads.index.distal]\nkind = \"pulp\"\ncentre_mm = [11.77, 0, -1.53]\nsemi_axes_mm = [23.54, 17.67, 15.81]");
+    let shell = "[pads.little.middle]\nkind = \"shell\"\nstart_mm = 2.58\nlength_mm = 20.64\ninner_radius_mm = 4\nouter_radius_mm = 8.8\narc_deg = 180";
+    assert!(text.contains(shell));
+    let text = text.replacen(shell, "[pads.little.middle]\nkind = \"none\"", 1);
+    let spec = parse_hand_spec(&text, "edited.toml").unwrap();
+    let hand = Hand::from_spec(spec, Side::Right);
+    let ratio = pulp_volume(&hand).unwrap() / pulp_volume(&default).unwrap();
+    assert!((ratio - 8.0).abs() < 1e-9, "volume ratio {ratio}");
+    assert!(hand.pads().unwrap().iter().all(|p| p.name != "little_middle_pad"));
+    assert_eq!(hand.pads().unwrap().len(), default.pads().unwrap().len() - 1);
+}
+
+#[test]
+fn bad_finger_pads_are_named() {
+    let shell = "[pads.index.proximal]\nkind = \"shell\"\nstart_mm = 5.4\nlength_mm = 43.2\ninner_radius_mm = 5.2\nouter_radius_mm = 11.5\narc_deg = 180";
+    let cases = [
+        (shell.replace("outer_radius_mm = 11.5", "outer_radius_mm = 4"), "pads.index.proximal.outer_radius_mm"),
+        (shell.replace("arc_deg = 180", "arc_deg = 400"), "pads.index.proximal.arc_deg"),
+        (shell.replace("kind = \"shell\"", "kind = \"blob\""), "pads.index.proximal.kind"),
+        (shell.replace("length_mm = 43.2\n", ""), "pads.index.proximal.length_mm"),
+    ];
+    for (replacement, field) in cases {
+        let problems = problems_of(&edited(shell, &replacement));
+        assert!(problems.iter().any(|(f, _)| f == field), "{field}: {problems:?}");
+    }
+    // A pulp moved off its bone is refused when the pads are built (nothing would hold it).
+    let floating = edited("centre_mm = [11.77, 0, -1.53]", "centre_mm = [11.77, 0, -30]");
+    let hand = Hand::from_spec(parse_hand_spec(&floating, "floating.toml").unwrap(), Side::Right);
+    let e = hand.pads().unwrap_err().to_string();
+    assert!(e.contains("index_distal") && e.contains("bone"), "{e}");
+}

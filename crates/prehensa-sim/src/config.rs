@@ -99,6 +99,15 @@ impl Reader {
         }
     }
 
+    /// A sub-table if the key is there (nothing is reported when it is absent).
+    pub fn table_if_present<'t>(&mut self, table: &'t Table, prefix: &str, key: &str) -> Option<&'t Table> {
+        if table.contains_key(key) {
+            self.table(table, prefix, key)
+        } else {
+            None
+        }
+    }
+
     pub fn string(&mut self, table: &Table, prefix: &str, key: &str) -> Option<String> {
         match self.get(table, prefix, key)? {
             Value::String(s) => Some(s.clone()),
