@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use prehensa_sim::fem::experiments::{indent, sphere_on_plane, IndenterShape};
+use prehensa_sim::fem::experiments::{indent, sphere_on_plane, BallMesh, IndenterShape};
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::load_mesh;
 use prehensa_sim::fem::{Formulation, Material, TetMesh};
@@ -58,9 +58,40 @@ enum Which {
         /// Depths in metres, comma-separated.
         #[arg(long, value_delimiter = ',', default_values_t = vec![0.0, 5e-4, 1e-3, 1.5e-3, 2e-3, 2.5e-3])]
         depths: Vec<f64>,
+        /// Pad meshing resolutions to compare (mesh convergence), comma-separated; default: the
+        /// model file's.
+        #[arg(long, value_delimiter = ',')]
+        resolutions: Vec<usize>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Also draw the curves as an SVG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        #[command(flatten)]
+        hand: crate::hand_args::HandArgs,
+    },
+    /// Fits a pad's Young's modulus to a measured force–depth curve of a flat plate pressed on
+    /// it; prints the modulus to put in the model file (`[pads] young_kpa`) and the misfit.
+    CalibratePad {
+        /// CSV of `depth_mm,force_N` lines (`#` comments and a header line allowed).
+        #[arg(long)]
+        data: PathBuf,
+        /// thumb, index, middle, ring or little.
+        #[arg(long, default_value = "index")]
+        finger: String,
+        /// proximal, middle or distal.
+        #[arg(long, default_value = "distal")]
+        pad: String,
+        /// Plate tilt from the palmar normal towards the fingertip, degrees.
+        #[arg(long, default_value_t = 0.0)]
+        plate_angle: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Also draw the data and the fitted model as an SVG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
         #[command(flatten)]
         hand: crate::hand_args::HandArgs,
     },
@@ -144,9 +175,16 @@ enum Which {
         /// Sphere radius, metres.
         #[arg(long, default_value_t = 0.01)]
         radius: f64,
-        /// Cells across the diameter.
+        /// Cells across the diameter (the structured ball).
         #[arg(long, default_value_t = 6)]
         resolution: usize,
+        /// An unstructured (Delaunay) ball of this many nodes instead; 180 gives the thesis's 180
+        /// nodes and 200 skin triangles.
+        #[arg(long)]
+        nodes: Option<usize>,
+        /// Seed of the unstructured ball's interior nodes.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
         /// Tissue density, kg/m³ (for the weight).
         #[arg(long, default_value_t = 1100.0)]
         density: f64,
@@ -172,6 +210,9 @@ struct Common {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also draw the curves as an SVG file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 impl Common {
@@ -186,27 +227,79 @@ impl Common {
     }
 }
 
-fn print(name: &str, curve: &[IndentationPoint], extra: serde_json::Value, json: bool) -> Result<()> {
-    if json {
-        let mut out = serde_json::json!({
-            "experiment": name,
-            "depth": curve.iter().map(|p| p.depth).collect::<Vec<_>>(),
-            "force": curve.iter().map(|p| p.force).collect::<Vec<_>>(),
-            "contact_area": curve.iter().map(|p| p.contact_area).collect::<Vec<_>>(),
-            "contact_nodes": curve.iter().map(|p| p.contact_nodes).collect::<Vec<_>>(),
-        });
-        if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
-            o.extend(e.clone());
-        }
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+/// Force against depth and contact area against force, one series per curve, as SVG.
+fn plot(path: &std::path::Path, title: &str, curves: &[(String, &[IndentationPoint])]) -> Result<()> {
+    use crate::plot::{svg, Panel, Series};
+    let series = |f: &dyn Fn(&IndentationPoint) -> (f64, f64)| curves.iter().map(|(name, c)| Series { name: name.clone(), points: c.iter().map(f).collect() }).collect();
+    let panels = [
+        Panel { title: "force against depth".into(), x_label: "depth (mm)".into(), y_label: "force (N)".into(), series: series(&|p| (p.depth * 1e3, p.force)) },
+        Panel { title: "contact area against force".into(), x_label: "force (N)".into(), y_label: "contact area (mm²)".into(), series: series(&|p| (p.force, p.contact_area * 1e6)) },
+    ];
+    std::fs::write(path, svg(title, &panels)).with_context(|| format!("--plot: cannot write {}", path.display()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+/// A curve as the JSON the experiments print: depth, force, contact area, nodes, plus `extra`.
+fn curve_json(name: &str, curve: &[IndentationPoint], extra: serde_json::Value) -> serde_json::Value {
+    let mut out = serde_json::json!({
+        "experiment": name,
+        "depth": curve.iter().map(|p| p.depth).collect::<Vec<_>>(),
+        "force": curve.iter().map(|p| p.force).collect::<Vec<_>>(),
+        "contact_area": curve.iter().map(|p| p.contact_area).collect::<Vec<_>>(),
+        "contact_nodes": curve.iter().map(|p| p.contact_nodes).collect::<Vec<_>>(),
+    });
+    if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
     }
+    out
+}
+
+fn print_table(name: &str, curve: &[IndentationPoint], extra: &serde_json::Value) {
     println!("{name}: {extra}");
     println!("{:>10} {:>12} {:>14} {:>6}", "depth mm", "force N", "area mm²", "nodes");
     for p in curve {
         println!("{:>10.4} {:>12.5} {:>14.4} {:>6}", p.depth * 1e3, p.force, p.contact_area * 1e6, p.contact_nodes);
     }
+}
+
+fn print(name: &str, curve: &[IndentationPoint], extra: serde_json::Value, json: bool) -> Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(&curve_json(name, curve, extra))?);
+    } else {
+        print_table(name, curve, &extra);
+    }
     Ok(())
+}
+
+/// Reads `depth_mm,force_N` lines; every bad line is named.
+fn read_force_depth(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("--data: cannot read {}", path.display()))?;
+    let (mut depths, mut forces) = (Vec::new(), Vec::new());
+    let mut problems = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split([',', ';', '\t', ' ']).filter(|c| !c.is_empty()).collect();
+        match (cells.len(), cells.first().and_then(|c| c.parse::<f64>().ok()), cells.get(1).and_then(|c| c.parse::<f64>().ok())) {
+            (2, Some(d), Some(f)) if d.is_finite() && f.is_finite() && d >= 0.0 && f >= 0.0 => {
+                depths.push(d * 1e-3);
+                forces.push(f);
+            }
+            // A header line (words, not numbers) is allowed first.
+            (_, None, _) if depths.is_empty() && problems.is_empty() && n == 0 => {}
+            _ => problems.push(format!("line {}: expected 'depth_mm,force_N' with two non-negative numbers, got '{line}'", n + 1)),
+        }
+    }
+    if !problems.is_empty() {
+        bail!("{}: {}", path.display(), problems.join("; "));
+    }
+    if depths.is_empty() {
+        bail!("{}: no data lines (expected 'depth_mm,force_N')", path.display());
+    }
+    Ok((depths, forces))
 }
 
 /// Runs the experiment.
@@ -227,14 +320,74 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
                 _ => bail!("--indenter: plate (no --radius) or sphere with --radius in m"),
             };
             let curve = indent(&mesh, &material, formulation, shape, &common.depths)?;
+            if let Some(path) = &common.plot {
+                plot(path, &format!("indentation by a {indenter} ({} tets, E = {} Pa, ν = {})", mesh.tets().len(), common.young, common.poisson), &[(indenter.clone(), &curve)])?;
+            }
             print("indent", &curve, serde_json::json!({"nodes": mesh.nodes().len(), "tets": mesh.tets().len()}), common.json)
         }
-        Which::PadCompression { finger, pad, plate_angle, depths, json, hand } => {
+        Which::PadCompression { finger, pad, plate_angle, depths, resolutions, json, plot: plot_to, hand } => {
             let hand = hand.build()?;
             let Some(f) = prehensa_hand::Finger::parse(&finger) else { bail!("--finger: expected thumb, index, middle, ring or little, got '{finger}'") };
-            let curve = prehensa_hand::pads::pad_compression(&hand, f, &pad, &depths, plate_angle.to_radians())?;
             let material = hand.spec().pads.material.as_str();
-            print("pad-compression", &curve, serde_json::json!({"finger": finger, "pad": pad, "plate_angle_deg": plate_angle, "material": material}), json)
+            // One curve per meshing resolution asked (ellipsoid cells across; shells get half).
+            let meshings: Vec<(usize, usize)> = if resolutions.is_empty() {
+                vec![(hand.spec().pads.resolution, hand.spec().pads.shell_resolution)]
+            } else {
+                resolutions.iter().map(|&r| (r, (r / 2).max(1))).collect()
+            };
+            let mut curves = Vec::new();
+            for (resolution, shell) in meshings {
+                let mut spec = hand.spec().clone();
+                spec.pads.resolution = resolution;
+                spec.pads.shell_resolution = shell;
+                let meshed = prehensa_hand::Hand::from_spec(spec, hand.side());
+                let curve = prehensa_hand::pads::pad_compression(&meshed, f, &pad, &depths, plate_angle.to_radians())?;
+                let tets = meshed.pads()?.iter().find(|p| p.name == format!("{}_{pad}_pad", f.name())).map_or(0, |p| p.mesh.tets().len());
+                curves.push((resolution, tets, curve));
+            }
+            if let Some(path) = &plot_to {
+                let named: Vec<(String, &[IndentationPoint])> = curves.iter().map(|(r, t, c)| (format!("resolution {r} ({t} tets)"), c.as_slice())).collect();
+                plot(path, &format!("{finger} {pad} pad under a flat plate ({material}, plate at {plate_angle}°)"), &named)?;
+            }
+            let extra = |resolution: &usize, tets: &usize| serde_json::json!({"finger": finger, "pad": pad, "plate_angle_deg": plate_angle, "material": material, "resolution": resolution, "tets": tets});
+            if json {
+                // One object for one meshing (as the other experiments), a list for several.
+                let mut all: Vec<serde_json::Value> = curves.iter().map(|(r, t, c)| curve_json("pad-compression", c, extra(r, t))).collect();
+                let out = if all.len() == 1 { all.remove(0) } else { serde_json::Value::Array(all) };
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                for (r, t, c) in &curves {
+                    print_table("pad-compression", c, &extra(r, t));
+                }
+            }
+            Ok(())
+        }
+        Which::CalibratePad { data, finger, pad, plate_angle, json, plot: plot_to, hand } => {
+            let hand = hand.build()?;
+            let Some(f) = prehensa_hand::Finger::parse(&finger) else { bail!("--finger: expected thumb, index, middle, ring or little, got '{finger}'") };
+            let (depths, forces) = read_force_depth(&data)?;
+            let fit = prehensa_hand::pads::calibrate_pad(&hand, f, &pad, &depths, &forces, plate_angle.to_radians())?;
+            if let Some(path) = &plot_to {
+                use crate::plot::{svg, Panel, Series};
+                let measured = Series { name: format!("measured ({})", data.display()), points: depths.iter().zip(&forces).map(|(d, f)| (d * 1e3, *f)).collect() };
+                let model = Series { name: format!("linear model, E = {:.1} kPa", fit.young * 1e-3), points: depths.iter().zip(&fit.predicted).map(|(d, f)| (d * 1e3, *f)).collect() };
+                let panel = Panel { title: "force against depth".into(), x_label: "depth (mm)".into(), y_label: "force (N)".into(), series: vec![measured, model] };
+                std::fs::write(path, svg(&format!("{finger} {pad} pad: calibration"), &[panel])).with_context(|| format!("--plot: cannot write {}", path.display()))?;
+                eprintln!("wrote {}", path.display());
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&serde_json::json!({
+                    "experiment": "calibrate-pad", "finger": finger, "pad": pad, "young_pa": fit.young, "depth": depths, "force": forces,
+                    "predicted_force": fit.predicted, "rms_log_error": fit.rms_log_error, "max_relative_error": fit.max_relative_error,
+                }))?);
+            } else {
+                println!("{finger} {pad} pad fitted to {}: E = {:.2} kPa (put young_kpa = {:.2} under [pads]); rms log error {:.3}, worst point off by {:.0} %", data.display(), fit.young * 1e-3, fit.young * 1e-3, fit.rms_log_error, fit.max_relative_error * 100.0);
+                println!("{:>10} {:>12} {:>12}", "depth mm", "measured N", "model N");
+                for ((d, m), p) in depths.iter().zip(&forces).zip(&fit.predicted) {
+                    println!("{:>10.3} {:>12.4} {:>12.4}", d * 1e3, m, p);
+                }
+            }
+            Ok(())
         }
         Which::Incline { angle, mu, mu_dynamic, mass, duration, json } => {
             let friction = FrictionCoefficients { static_mu: mu, dynamic_mu: mu_dynamic.unwrap_or(mu) };
@@ -305,9 +458,16 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             }
             Ok(())
         }
-        Which::SphereOnPlane { radius, resolution, density, common } => {
+        Which::SphereOnPlane { radius, resolution, nodes, seed, density, common } => {
             let (material, formulation) = common.material()?;
-            let r = sphere_on_plane(radius, resolution, &material, formulation, density, &common.depths)?;
+            let ball = match nodes {
+                Some(nodes) => BallMesh::Unstructured { nodes, seed },
+                None => BallMesh::Structured(resolution),
+            };
+            let r = sphere_on_plane(radius, ball, &material, formulation, density, &common.depths)?;
+            if let Some(path) = &common.plot {
+                plot(path, &format!("elastic sphere on a rigid plane ({} nodes, {} tets, E = {} Pa, ν = {})", r.nodes, r.tets, common.young, common.poisson), &[(format!("{} tets", r.tets), &r.curve)])?;
+            }
             print("sphere-on-plane", &r.curve, serde_json::json!({"nodes": r.nodes, "tets": r.tets, "weight_n": r.weight, "weight_depth_m": r.weight_depth}), common.json)
         }
     }

@@ -3,6 +3,7 @@
 mod experiment;
 mod export;
 mod hand_args;
+mod plot;
 mod run;
 mod stability;
 mod bench;

@@ -90,6 +90,7 @@ pub fn default_pads(palm: &PalmSpec, fingers: &[FingerSpec; 5]) -> PadsSpec {
     PadsSpec {
         fingers: PadsSpec::derived_finger_pads(fingers),
         material: PadMaterial::Human,
+        young: None,
         resolution: 4,
         shell_resolution: 1,
         attach_distance: 5e-4,

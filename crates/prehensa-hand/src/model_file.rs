@@ -19,7 +19,7 @@ use crate::spec::{FingerPadSpec, FingerSpec, HandSpec, PadMaterial, PadsSpec, Pa
 const WHAT: &str = "hand model";
 
 const TOP_KEYS: [&str; 10] = ["name", "side", "tissue_density_kg_m3", "palm", "thumb", "index", "middle", "ring", "little", "pads"];
-const PAD_KEYS: [&str; 10] = ["material", "resolution", "shell_resolution", "attach_mm", "palm", "thumb", "index", "middle", "ring", "little"];
+const PAD_KEYS: [&str; 11] = ["material", "young_kpa", "resolution", "shell_resolution", "attach_mm", "palm", "thumb", "index", "middle", "ring", "little"];
 const PULP_KEYS: [&str; 3] = ["kind", "centre_mm", "semi_axes_mm"];
 const SHELL_KEYS: [&str; 6] = ["kind", "start_mm", "length_mm", "inner_radius_mm", "outer_radius_mm", "arc_deg"];
 const PALM_PADS: [&str; 3] = ["thenar", "hypothenar", "metacarpal"];
@@ -198,6 +198,7 @@ fn read_pads(r: &mut Reader, root: &Table) -> Option<PadsSpec> {
     let resolution = read_count(r, t, "pads", "resolution", 2..=40);
     let shell_resolution = read_count(r, t, "pads", "shell_resolution", 1..=20);
     let attach = r.positive(t, "pads", "attach_mm", "distance in mm");
+    let young = if t.contains_key("young_kpa") { r.positive(t, "pads", "young_kpa", "Young's modulus in kPa").map(|e| Some(e * 1e3)) } else { Some(None) };
     let palm = r.table(t, "pads", "palm").and_then(|pt| {
         r.unknown_keys(pt, "pads.palm", &PALM_PADS);
         let pads: Vec<Option<PalmPadSpec>> = PALM_PADS
@@ -221,7 +222,7 @@ fn read_pads(r: &mut Reader, root: &Table) -> Option<PadsSpec> {
         pads.try_into().ok()
     });
     // The finger pads are read by `read_finger_pads` and filled in once the fingers are known.
-    Some(PadsSpec { material: material?, resolution: resolution?, shell_resolution: shell_resolution?, attach_distance: attach? * 1e-3, palm: palm?, fingers: [[None; 3]; 5] })
+    Some(PadsSpec { material: material?, young: young?, resolution: resolution?, shell_resolution: shell_resolution?, attach_distance: attach? * 1e-3, palm: palm?, fingers: [[None; 3]; 5] })
 }
 
 /// Reads and checks a model file.
@@ -248,7 +249,11 @@ pub fn write_hand_spec(spec: &HandSpec) -> String {
     let p = &spec.palm;
     let _ = writeln!(out, "[palm]\nlength_mm = {}\nwidth_mm = {}\nthickness_mm = {}", mm(p.length), mm(p.width), mm(p.thickness));
     let pads = &spec.pads;
-    let _ = writeln!(out, "\n[pads]\nmaterial = \"{}\"\nresolution = {}\nshell_resolution = {}\nattach_mm = {}", pads.material.as_str(), pads.resolution, pads.shell_resolution, mm(pads.attach_distance));
+    let _ = writeln!(out, "\n[pads]\nmaterial = \"{}\"", pads.material.as_str());
+    if let Some(e) = pads.young {
+        let _ = writeln!(out, "young_kpa = {}", tidy(e * 1e-3));
+    }
+    let _ = writeln!(out, "resolution = {}\nshell_resolution = {}\nattach_mm = {}", pads.resolution, pads.shell_resolution, mm(pads.attach_distance));
     for (name, p) in PALM_PADS.iter().zip(&pads.palm) {
         let c = p.centre.map(mm);
         let a = p.semi_axes.map(mm);

@@ -90,7 +90,10 @@ impl Hand {
     pub fn pads(&self) -> Result<Vec<Pad>, FemError> {
         let spec = self.spec();
         let pads = &spec.pads;
-        let (material, formulation) = pads.material.material();
+        let (mut material, formulation) = pads.material.material();
+        if let Some(young) = pads.young {
+            material.young = young;
+        }
         let attach = pads.attach_distance;
         let mut out = Vec::new();
         for finger in Finger::ALL {
@@ -161,6 +164,45 @@ impl Pad {
     pub fn compliance(&self, cache: &std::path::Path) -> Result<(prehensa_sim::fem::SurfaceCompliance, bool), FemError> {
         Ok(prehensa_sim::fem::SurfaceCompliance::cached(&self.mesh, &self.material, self.formulation, &self.fixed, cache)?)
     }
+}
+
+/// A pad's Young's modulus fitted to a measured force–depth curve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PadCalibration {
+    /// The fitted modulus, Pa.
+    pub young: f64,
+    /// The model's forces at the measured depths with that modulus, N.
+    pub predicted: Vec<f64>,
+    /// Root mean square of ln(predicted / measured) over the points with force: how far one
+    /// modulus is from the curve's shape.
+    pub rms_log_error: f64,
+    /// Largest |predicted − measured| / measured.
+    pub max_relative_error: f64,
+}
+
+/// Fits the pad's modulus to measured (depth m, force N) points of a flat plate pressed on it
+/// (as [`pad_compression`]): with the depth imposed and the contact frictionless, the linear
+/// model's force is proportional to E (the displacements and contact set do not depend on it), so
+/// the least-squares fit in log force is exact: E = E₀ exp(mean ln(F_measured / F₀)).
+pub fn calibrate_pad(hand: &Hand, finger: Finger, segment: &str, depths: &[f64], forces: &[f64], plate_angle: f64) -> Result<PadCalibration, FemError> {
+    let bad = |what: String| FemError::from(prehensa_sim::fem::SolveError::Input(what));
+    if depths.len() != forces.len() || depths.is_empty() {
+        return Err(bad(format!("calibration: expected as many forces as depths (got {} and {})", forces.len(), depths.len())));
+    }
+    if let Some(i) = forces.iter().position(|f| !(f.is_finite() && *f >= 0.0)) {
+        return Err(bad(format!("calibration: force {i} ({}) must be finite and non-negative", forces[i])));
+    }
+    let model = pad_compression(hand, finger, segment, depths, plate_angle)?;
+    let young = hand.pads()?.into_iter().find(|p| p.name == format!("{}_{segment}_pad", finger.name())).map(|p| p.material.young).expect("pad_compression found it");
+    let logs: Vec<f64> = model.iter().zip(forces).filter(|(m, f)| m.force > 0.0 && **f > 0.0).map(|(m, f)| (f / m.force).ln()).collect();
+    if logs.is_empty() {
+        return Err(bad("calibration: no depth at which both the model and the data carry force".into()));
+    }
+    let scale = (logs.iter().sum::<f64>() / logs.len() as f64).exp();
+    let predicted: Vec<f64> = model.iter().map(|m| m.force * scale).collect();
+    let rms_log_error = (logs.iter().map(|l| (l - scale.ln()).powi(2)).sum::<f64>() / logs.len() as f64).sqrt();
+    let max_relative_error = predicted.iter().zip(forces).filter(|(_, f)| **f > 0.0).map(|(p, f)| (p - f).abs() / f).fold(0.0, f64::max);
+    Ok(PadCalibration { young: young * scale, predicted, rms_log_error, max_relative_error })
 }
 
 /// A rigid flat plate pressed onto a pad from the palmar side (its push direction tilted by

@@ -126,6 +126,8 @@ impl FingerPadSpec {
 pub struct PadsSpec {
     /// Tissue.
     pub material: PadMaterial,
+    /// Young's modulus replacing the material's own (a calibrated tissue), Pa.
+    pub young: Option<f64>,
     /// Cells across a fingertip pulp or palm pad (ellipsoids).
     pub resolution: usize,
     /// Cells through the thickness of a phalangeal pad (shell).

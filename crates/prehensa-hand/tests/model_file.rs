@@ -214,3 +214,24 @@ fn bad_finger_pads_are_named() {
     let e = hand.pads().unwrap_err().to_string();
     assert!(e.contains("index_distal") && e.contains("bone"), "{e}");
 }
+
+#[test]
+fn a_pad_modulus_is_calibrated_from_a_force_depth_curve() {
+    use prehensa_hand::pads::{calibrate_pad, pad_compression};
+    // The linear model's force at imposed depths is proportional to E: a curve of a pulp of
+    // 100 kPa gives back 100 kPa from the default (70 kPa), with no misfit.
+    let default = Hand::default_hand(Side::Right);
+    let stiffer = Hand::from_spec(parse_hand_spec(&edited("material = \"human\"\n", "material = \"human\"\nyoung_kpa = 100\n"), "stiffer.toml").unwrap(), Side::Right);
+    assert_eq!(stiffer.spec().pads.young, Some(1e5));
+    let depths = [0.5e-3, 1e-3, 1.5e-3, 2e-3, 2.5e-3];
+    let measured: Vec<f64> = pad_compression(&stiffer, Finger::Index, "distal", &depths, 0.0).unwrap().iter().map(|p| p.force).collect();
+    let fit = calibrate_pad(&default, Finger::Index, "distal", &depths, &measured, 0.0).unwrap();
+    assert!((fit.young - 1e5).abs() < 1e-6 * 1e5, "{fit:?}");
+    assert!(fit.rms_log_error < 1e-9 && fit.max_relative_error < 1e-9, "{fit:?}");
+    // A curve stiffening faster than the model (forces ∝ d²·⁵) leaves a misfit the fit reports.
+    let stiffening: Vec<f64> = depths.iter().map(|d| 4.0 * (d / 2.5e-3f64).powf(2.5)).collect();
+    let fit = calibrate_pad(&default, Finger::Index, "distal", &depths, &stiffening, 0.0).unwrap();
+    assert!(fit.rms_log_error > 0.1 && fit.max_relative_error > 0.2, "{fit:?}");
+    assert!(calibrate_pad(&default, Finger::Index, "distal", &depths, &measured[..2], 0.0).is_err());
+    assert!(problems_of(&edited("material = \"human\"\n", "material = \"human\"\nyoung_kpa = -3\n")).iter().any(|(f, _)| f == "pads.young_kpa"));
+}

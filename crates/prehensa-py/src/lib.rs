@@ -17,7 +17,7 @@ use prehensa_hand::simulation::Simulation;
 use prehensa_hand::pads::pad_compression as hand_pad_compression;
 use prehensa_hand::{Finger, Hand, Sex, Side};
 use prehensa_sim::fem::elasticity::assemble_stiffness;
-use prehensa_sim::fem::experiments::{indent as fem_indent, sphere_on_plane as fem_sphere_on_plane, IndenterShape};
+use prehensa_sim::fem::experiments::{indent as fem_indent, sphere_on_plane as fem_sphere_on_plane, BallMesh, IndenterShape};
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::{load_mesh, write_medit};
 use prehensa_sim::fem::{solve_static, Formulation, Material, SurfaceCompliance, TetMesh};
@@ -915,15 +915,21 @@ fn indent<'py>(py: Python<'py>, mesh: &PyTetMesh, young: f64, poisson: f64, inde
 
 /// The thesis's elastic sphere pressed onto a rigid plane (Fig. IV.109): dict of depth, force,
 /// contact_area, contact_nodes, residual, plus weight (N), weight_depth (m or None), nodes, tets.
+/// `nodes` (with `seed`) meshes an unstructured ball instead of the structured one.
 #[pyfunction]
-#[pyo3(signature = (radius = 0.01, resolution = 6, young = 1e7, poisson = 0.49, formulation = "anp", density = 1100.0, depths = None))]
-fn sphere_on_plane<'py>(py: Python<'py>, radius: f64, resolution: usize, young: f64, poisson: f64, formulation: &str, density: f64, depths: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (radius = 0.01, resolution = 6, young = 1e7, poisson = 0.49, formulation = "anp", density = 1100.0, depths = None, nodes = None, seed = 0))]
+#[allow(clippy::too_many_arguments)]
+fn sphere_on_plane<'py>(py: Python<'py>, radius: f64, resolution: usize, young: f64, poisson: f64, formulation: &str, density: f64, depths: Option<&Bound<'py, PyAny>>, nodes: Option<usize>, seed: u64) -> PyResult<Bound<'py, PyDict>> {
     let material = Material::new(young, poisson).map_err(fem_error)?;
     let depths = match depths {
         Some(d) => { let n: usize = d.py().import("numpy")?.call_method1("size", (d,))?.extract()?; float_array(d, &[n], "depths")? }
         None => (0..=10).map(|k| k as f64 * 0.05 * radius / 10.0).collect(),
     };
-    let r = fem_sphere_on_plane(radius, resolution, &material, parse_formulation(formulation)?, density, &depths).map_err(fem_error)?;
+    let ball = match nodes {
+        Some(nodes) => BallMesh::Unstructured { nodes, seed },
+        None => BallMesh::Structured(resolution),
+    };
+    let r = fem_sphere_on_plane(radius, ball, &material, parse_formulation(formulation)?, density, &depths).map_err(fem_error)?;
     let d = curve_dict(py, &r.curve)?;
     d.set_item("weight", r.weight)?;
     d.set_item("weight_depth", r.weight_depth)?;
@@ -942,6 +948,24 @@ fn pad_compression<'py>(py: Python<'py>, hand: &PyHand, finger: &str, pad: &str,
     let depths = float_array(depths, &[n], "depths")?;
     let curve = hand_pad_compression(&hand.hand, finger, pad, &depths, plate_angle).map_err(value_error)?;
     curve_dict(py, &curve)
+}
+
+/// Fits a pad's Young's modulus to measured `depths` (m) and `forces` (N) of a flat plate pressed
+/// on it: dict with young (Pa), predicted_force (N), rms_log_error, max_relative_error.
+#[pyfunction]
+#[pyo3(signature = (hand, finger, pad, depths, forces, plate_angle = 0.0))]
+fn calibrate_pad<'py>(py: Python<'py>, hand: &PyHand, finger: &str, pad: &str, depths: &Bound<'py, PyAny>, forces: &Bound<'py, PyAny>, plate_angle: f64) -> PyResult<Bound<'py, PyDict>> {
+    let finger = Finger::parse(finger).ok_or_else(|| value_error(format!("finger: expected thumb, index, middle, ring or little, got '{finger}'")))?;
+    let n: usize = py.import("numpy")?.call_method1("size", (depths,))?.extract()?;
+    let depths = float_array(depths, &[n], "depths")?;
+    let forces = float_array(forces, &[n], "forces")?;
+    let fit = prehensa_hand::pads::calibrate_pad(&hand.hand, finger, pad, &depths, &forces, plate_angle).map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("young", fit.young)?;
+    out.set_item("predicted_force", PyArray1::from_slice(py, &fit.predicted))?;
+    out.set_item("rms_log_error", fit.rms_log_error)?;
+    out.set_item("max_relative_error", fit.max_relative_error)?;
+    Ok(out)
 }
 
 /// The given hand, or the default right hand.
@@ -1048,6 +1072,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(indent, m)?)?;
     m.add_function(wrap_pyfunction!(sphere_on_plane, m)?)?;
     m.add_function(wrap_pyfunction!(pad_compression, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate_pad, m)?)?;
     m.add_function(wrap_pyfunction!(incline, m)?)?;
     m.add_function(wrap_pyfunction!(pinch, m)?)?;
     m.add_function(wrap_pyfunction!(power_grasp, m)?)?;

@@ -187,13 +187,19 @@ fn plate_indentation_of_a_block_is_linear_and_matches_uniaxial_compression() {
 
 #[test]
 fn the_thesis_sphere_on_plane_grows_monotonically_and_finds_its_weight() {
-    use prehensa_sim::fem::experiments::sphere_on_plane;
+    use prehensa_sim::fem::experiments::{sphere_on_plane, BallMesh};
     let material = Material::new(1e7, 0.49).unwrap();
     let depths: Vec<f64> = (0..=10).map(|k| k as f64 * 2e-5).collect();
-    for formulation in [Formulation::P1, Formulation::AverageNodalPressure] {
-        let r = sphere_on_plane(0.01, 6, &material, formulation, 1100.0, &depths).unwrap();
-        assert!(r.curve.windows(2).all(|w| w[1].force >= w[0].force && w[1].contact_area >= w[0].contact_area));
-        assert_eq!(r.curve[0].force, 0.0);
-        assert!(r.weight_depth.is_some(), "{:?}", r.curve.last());
+    // The structured ball, and an unstructured one with the thesis's 180 nodes and 200 skin
+    // triangles.
+    for ball in [BallMesh::Structured(6), BallMesh::Unstructured { nodes: 180, seed: 0 }] {
+        for formulation in [Formulation::P1, Formulation::AverageNodalPressure] {
+            let r = sphere_on_plane(0.01, ball, &material, formulation, 1100.0, &depths).unwrap();
+            assert!(r.curve.windows(2).all(|w| w[1].force >= w[0].force && w[1].contact_area >= w[0].contact_area), "{ball:?}: {:?}", r.curve);
+            assert_eq!(r.curve[0].force, 0.0);
+            assert!(r.weight_depth.is_some(), "{:?}", r.curve.last());
+        }
     }
+    let thesis = BallMesh::Unstructured { nodes: 180, seed: 0 }.build(0.01).unwrap();
+    assert_eq!((thesis.nodes().len(), thesis.boundary_faces().len()), (180, 200));
 }

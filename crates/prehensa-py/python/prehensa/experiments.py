@@ -30,17 +30,30 @@ def indent(mesh: TetMesh, E: float, nu: float, indenter: Literal["plate", "spher
 
 def sphere_on_plane(radius: float = 0.01, resolution: int = 6, E: float = 1e7, nu: float = 0.49,
                     formulation: Literal["p1", "anp"] = "anp", density: float = 1100.0,
-                    depths: Optional[npt.ArrayLike] = None) -> dict:
+                    depths: Optional[npt.ArrayLike] = None, nodes: Optional[int] = None,
+                    seed: int = 0) -> dict:
     """The elastic sphere (top cap held) pressed onto a rigid plane by each imposed displacement;
-    also its weight (N) and the displacement at which the contact carries it."""
+    also its weight (N) and the displacement at which the contact carries it. The ball is the
+    structured mesh of ``resolution`` cells across, or, with ``nodes``, an unstructured
+    (Delaunay) one of that many nodes scattered by ``seed`` (180: the thesis's 180 nodes and 200
+    skin triangles)."""
     d = None if depths is None else np.asarray(depths, dtype=float)
-    return _native.sphere_on_plane(radius, resolution, E, nu, formulation, density, d)
+    return _native.sphere_on_plane(radius, resolution, E, nu, formulation, density, d, nodes, seed)
 
 
 def pad_compression(hand, finger: str, pad: str, depths: npt.ArrayLike, plate_angle: float = 0.0) -> dict:
     """A plate pressed onto ``{finger}_{pad}_pad`` (pad: proximal, middle, distal; the thumb has
     proximal and distal) from the palmar side, tilted ``plate_angle`` radians towards the tip."""
     return _native.pad_compression(hand, finger, pad, np.asarray(depths, dtype=float), plate_angle)
+
+
+def calibrate_pad(hand, finger: str, pad: str, depths: npt.ArrayLike, forces: npt.ArrayLike,
+                  plate_angle: float = 0.0) -> dict:
+    """Fits the pad's Young's modulus to measured ``depths`` (m) and ``forces`` (N) of a flat plate
+    pressed on it (as ``pad_compression``): ``young`` (Pa; put ``young_kpa`` under ``[pads]`` in
+    the model file), ``predicted_force`` (N), ``rms_log_error`` and ``max_relative_error`` (how
+    far one linear modulus is from the measured curve's shape)."""
+    return _native.calibrate_pad(hand, finger, pad, np.asarray(depths, dtype=float), np.asarray(forces, dtype=float), plate_angle)
 
 
 def incline(angle: float, mu: float, mass: float = 1.0, duration: float = 1.0,

@@ -67,11 +67,42 @@ pub struct SphereOnPlane {
     pub weight_depth: Option<f64>,
 }
 
+/// How the ball of [`sphere_on_plane`] is meshed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BallMesh {
+    /// The structured ball of [`TetMesh::sphere`], `resolution` cells across.
+    Structured(usize),
+    /// An unstructured (Delaunay) ball of this many nodes, the thesis's proportion of them on
+    /// the skin (180 nodes: the thesis's 180 nodes and 200 surface triangles), scattered by `seed`.
+    Unstructured {
+        /// Nodes in all.
+        nodes: usize,
+        /// Seed of the interior nodes.
+        seed: u64,
+    },
+}
+
+impl BallMesh {
+    /// The mesh of a ball of `radius` centred at the origin.
+    pub fn build(self, radius: f64) -> Result<TetMesh, FemError> {
+        Ok(match self {
+            BallMesh::Structured(resolution) => TetMesh::sphere(radius, resolution)?,
+            BallMesh::Unstructured { nodes, seed } => {
+                let surface = super::delaunay::sphere_surface_nodes(nodes);
+                if nodes < surface + 1 {
+                    return Err(SolveError::Input(format!("unstructured ball: {nodes} nodes are too few (at least {} expected)", surface + 1)).into());
+                }
+                TetMesh::sphere_delaunay(radius, surface, nodes - surface, seed)?
+            }
+        })
+    }
+}
+
 /// The thesis's elastic sphere on a rigid plane (§IV.6.1, Fig. IV.109): the plane is pushed up
 /// into the sphere, whose top cap (above 0.7 R) is held, by each imposed displacement.
-pub fn sphere_on_plane(radius: f64, resolution: usize, material: &Material, formulation: Formulation, density: f64, depths: &[f64]) -> Result<SphereOnPlane, FemError> {
+pub fn sphere_on_plane(radius: f64, ball: BallMesh, material: &Material, formulation: Formulation, density: f64, depths: &[f64]) -> Result<SphereOnPlane, FemError> {
     check_depths(depths)?;
-    let mesh = TetMesh::sphere(radius, resolution)?;
+    let mesh = ball.build(radius)?;
     let fixed: Vec<usize> = (0..mesh.nodes().len()).filter(|&v| mesh.nodes()[v][2] > 0.7 * radius).collect();
     let candidates: Vec<usize> = mesh.boundary_nodes().into_iter().filter(|&v| mesh.nodes()[v][2] < -0.3 * radius).collect();
     let zmin = mesh.nodes().iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);

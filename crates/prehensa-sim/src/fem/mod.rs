@@ -2,6 +2,7 @@
 //! static solves and the condensed surface compliance the contact solver uses.
 
 pub mod compliance;
+pub mod delaunay;
 pub mod elasticity;
 pub mod experiments;
 pub mod indentation;
