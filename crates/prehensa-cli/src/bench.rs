@@ -54,7 +54,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 fem_runs.extend(fem_bench()?);
             }
             "collision" => {
-                collision_runs.extend(collision_bench());
+                collision_runs.extend(collision_bench()?);
                 hand_press = Some(hand_press_bench(&hand, false)?);
                 hand_press_self = Some(hand_press_bench(&hand, true)?);
             }
@@ -80,7 +80,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             "assemble_s": f.assemble_s, "factor_solve_s": f.solve_s, "compliance_s": f.compliance_s, "apply_compliance_s": f.apply_s,
         })));
         let cases: Vec<_> = collision_runs.iter().map(|c: &CollisionBench| serde_json::json!({
-            "mesh": c.mesh, "elements": c.elements, "tree": c.tree, "build_s": c.build_s, "refit_s": c.refit_s, "query_s": c.query_s, "pairs": c.pairs,
+            "mesh": c.mesh, "elements": c.elements, "nodes": c.nodes, "thesis_nodes": c.thesis_nodes, "tree": c.tree, "build_s": c.build_s, "refit_s": c.refit_s, "query_s": c.query_s, "pairs": c.pairs,
         })).collect();
         for (name, h) in [("collision/hand-vs-press", &hand_press), ("collision/hand-vs-press+pad-pad", &hand_press_self)] {
             let Some(h) = h else { continue };
@@ -107,10 +107,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("  per step: median {:.1} µs, p99 {:.1} µs; contacts mean {:.1}, max {}", h.median_s * 1e6, h.p99_s * 1e6, h.mean_contacts, h.max_contacts);
     }
     if !collision_runs.is_empty() {
-        println!("collision: bounding-volume trees (PCA split, one triangle per leaf); query = all overlapping leaf pairs with a 1 mm margin against the partner mesh; medians");
-        println!("{:>16} {:>9} {:>6} {:>10} {:>10} {:>10} {:>7}", "mesh", "elements", "tree", "build ms", "refit ms", "query ms", "pairs");
+        println!("collision: Table IV.5 meshes at the thesis's element counts; bounding-volume trees (PCA split, one tetrahedron per leaf); query = all overlapping leaf pairs with a 1 mm margin against the partner mesh; medians (thesis: 35–403 ms to build)");
+        println!("{:>12} {:>9} {:>6} {:>13} {:>6} {:>10} {:>10} {:>10} {:>7}", "mesh", "elements", "nodes", "thesis nodes", "tree", "build ms", "refit ms", "query ms", "pairs");
         for c in &collision_runs {
-            println!("{:>16} {:>9} {:>6} {:>10.3} {:>10.3} {:>10.3} {:>7}", c.mesh, c.elements, c.tree, c.build_s * 1e3, c.refit_s * 1e3, c.query_s * 1e3, c.pairs);
+            println!("{:>12} {:>9} {:>6} {:>13} {:>6} {:>10.3} {:>10.3} {:>10.3} {:>7}", c.mesh, c.elements, c.nodes, c.thesis_nodes, c.tree, c.build_s * 1e3, c.refit_s * 1e3, c.query_s * 1e3, c.pairs);
         }
     }
     if !fem_runs.is_empty() {
@@ -228,6 +228,8 @@ fn hand_pads_bench() -> Result<Vec<FemBench>> {
 struct CollisionBench {
     mesh: String,
     elements: usize,
+    nodes: usize,
+    thesis_nodes: usize,
     tree: &'static str,
     build_s: f64,
     refit_s: f64,
@@ -235,25 +237,13 @@ struct CollisionBench {
     pairs: usize,
 }
 
-fn rectangle(nx: usize, ny: usize) -> Vec<Vec<nalgebra::Vector3<f64>>> {
-    let (w, h) = (0.06, 0.04);
-    let p = |i: usize, j: usize| nalgebra::Vector3::new(w * (i as f64 / nx as f64 - 0.5), h * (j as f64 / ny as f64 - 0.5), 0.0);
-    let mut out = Vec::new();
-    for i in 0..nx {
-        for j in 0..ny {
-            out.push(vec![p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
-            out.push(vec![p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
-        }
-    }
-    out
+/// The tetrahedra of a mesh as the primitives of a tree (the thesis built its trees on the
+/// elements), shifted by `offset`.
+fn tetrahedra(mesh: &prehensa_sim::fem::TetMesh, offset: nalgebra::Vector3<f64>) -> Vec<Vec<nalgebra::Vector3<f64>>> {
+    mesh.tets().iter().map(|t| t.iter().map(|&v| mesh.nodes()[v] + offset).collect()).collect()
 }
 
-fn ball_surface(resolution: usize, z: f64) -> Vec<Vec<nalgebra::Vector3<f64>>> {
-    let mesh = prehensa_sim::fem::TetMesh::sphere(0.01, resolution).expect("valid resolution");
-    mesh.boundary_faces().iter().map(|f| f.iter().map(|&v| mesh.nodes()[v] + nalgebra::Vector3::new(0.0, 0.0, z)).collect()).collect()
-}
-
-fn time_tree<V: prehensa_sim::collision::Volume>(name: &str, tree_name: &'static str, prims: &[Vec<nalgebra::Vector3<f64>>], partner: &[Vec<nalgebra::Vector3<f64>>]) -> CollisionBench {
+fn time_tree<V: prehensa_sim::collision::Volume>(name: &str, tree_name: &'static str, prims: &[Vec<nalgebra::Vector3<f64>>], partner: &[Vec<nalgebra::Vector3<f64>>], nodes: usize, thesis_nodes: usize) -> CollisionBench {
     use prehensa_sim::collision::Bvh;
     let (build_s, mut tree) = median_of(5, || Bvh::<V>::build(prims, 1));
     let other = Bvh::<V>::build(partner, 1);
@@ -261,30 +251,31 @@ fn time_tree<V: prehensa_sim::collision::Volume>(name: &str, tree_name: &'static
     let (refit_s, _) = median_of(5, || tree.refit(&squashed));
     let mut pairs = Vec::new();
     let (query_s, _) = median_of(21, || tree.overlapping_pairs(&other, 1e-3, &mut pairs));
-    CollisionBench { mesh: name.into(), elements: prims.len(), tree: tree_name, build_s, refit_s, query_s, pairs: pairs.len() }
+    CollisionBench { mesh: name.into(), elements: prims.len(), nodes, thesis_nodes, tree: tree_name, build_s, refit_s, query_s, pairs: pairs.len() }
 }
 
-/// The thesis's Table IV.5 sizes (rectangles of 240–6 096 triangles, spheres of 406–6 131; ours are
-/// the nearest our generators give): each tree built, refitted and queried against a ball of
-/// 10 mm pressed 1 mm into it (rectangles) or against a second ball overlapping it (spheres).
-fn collision_bench() -> Vec<CollisionBench> {
+/// The thesis's Table IV.5 meshes at their element counts (blocks of 240–6 096 tetrahedra,
+/// spheres of 406–6 131; `fem::delaunay::TABLE_IV_5`): each tree built on the tetrahedra,
+/// refitted, and queried for every overlapping leaf pair — a block (the plate) against a pad-sized
+/// ball of 10 mm pressed 1 mm into its top, a sphere against a second one overlapping it by 1 mm.
+fn collision_bench() -> Result<Vec<CollisionBench>> {
+    use nalgebra::Vector3;
     use prehensa_sim::collision::{Aabb, Ball};
+    use prehensa_sim::fem::delaunay::{TableMeshKind, TABLE_IV_5, TABLE_IV_5_BLOCK_SIZE, TABLE_IV_5_SPHERE_RADIUS};
+    use prehensa_sim::fem::TetMesh;
     let mut out = Vec::new();
-    let probe = ball_surface(8, 0.009);
-    for (nx, ny) in [(12, 10), (25, 20), (43, 35), (62, 49)] {
-        let rect = rectangle(nx, ny);
-        let name = format!("rectangle-{}", rect.len());
-        out.push(time_tree::<Aabb>(&name, "aabb", &rect, &probe));
-        out.push(time_tree::<Ball>(&name, "sphere", &rect, &probe));
+    let pad = TetMesh::sphere(0.01, 8)?;
+    for m in TABLE_IV_5 {
+        let mesh = m.build()?;
+        let prims = tetrahedra(&mesh, Vector3::zeros());
+        let (name, partner) = match m.kind {
+            TableMeshKind::Block => (format!("block-{}", m.tets), tetrahedra(&pad, Vector3::new(0.0, 0.0, TABLE_IV_5_BLOCK_SIZE[2] + 0.009))),
+            TableMeshKind::Sphere => (format!("sphere-{}", m.tets), tetrahedra(&mesh, Vector3::new(0.0, 0.0, 2.0 * TABLE_IV_5_SPHERE_RADIUS - 1e-3))),
+        };
+        out.push(time_tree::<Aabb>(&name, "aabb", &prims, &partner, mesh.nodes().len(), m.thesis_nodes));
+        out.push(time_tree::<Ball>(&name, "sphere", &prims, &partner, mesh.nodes().len(), m.thesis_nodes));
     }
-    for resolution in [6, 8, 12, 22] {
-        let ball = ball_surface(resolution, 0.0);
-        let partner = ball_surface(resolution, 0.019);
-        let name = format!("sphere-{}", ball.len());
-        out.push(time_tree::<Aabb>(&name, "aabb", &ball, &partner));
-        out.push(time_tree::<Ball>(&name, "sphere", &ball, &partner));
-    }
-    out
+    Ok(out)
 }
 
 /// The collision stage of a padded hand moving over a press brake, per step.

@@ -321,7 +321,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             };
             let curve = indent(&mesh, &material, formulation, shape, &common.depths)?;
             if let Some(path) = &common.plot {
-                plot(path, &format!("indentation by a {indenter} ({} tets, E = {} Pa, ν = {})", mesh.tets().len(), common.young, common.poisson), &[(indenter.clone(), &curve)])?;
+                plot(path, &format!("indentation by a {indenter} ({} tets, E = {} kPa, ν = {})", mesh.tets().len(), common.young * 1e-3, common.poisson), &[(indenter.clone(), &curve)])?;
             }
             print("indent", &curve, serde_json::json!({"nodes": mesh.nodes().len(), "tets": mesh.tets().len()}), common.json)
         }
@@ -466,7 +466,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             };
             let r = sphere_on_plane(radius, ball, &material, formulation, density, &common.depths)?;
             if let Some(path) = &common.plot {
-                plot(path, &format!("elastic sphere on a rigid plane ({} nodes, {} tets, E = {} Pa, ν = {})", r.nodes, r.tets, common.young, common.poisson), &[(format!("{} tets", r.tets), &r.curve)])?;
+                plot(path, &format!("elastic sphere on a rigid plane ({} nodes, {} tets, E = {} kPa, ν = {})", r.nodes, r.tets, common.young * 1e-3, common.poisson), &[(format!("{} nodes, {} tets", r.nodes, r.tets), &r.curve)])?;
             }
             print("sphere-on-plane", &r.curve, serde_json::json!({"nodes": r.nodes, "tets": r.tets, "weight_n": r.weight, "weight_depth_m": r.weight_depth}), common.json)
         }

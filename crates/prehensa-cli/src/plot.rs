@@ -102,7 +102,19 @@ pub fn svg(title: &str, panels: &[Panel]) -> String {
             for p in s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
                 let _ = writeln!(out, r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{colour}"/>"#, sx(p.0), sy(p.1));
             }
-            let (kx, ky) = (ox + LEFT + 10.0, oy + TOP + 16.0 + 16.0 * i as f64);
+        }
+        // The legend on a pale card over the curves, in the corner where the fewest points fall.
+        let longest = panel.series.iter().map(|s| s.name.chars().count()).max().unwrap_or(0) as f64;
+        let (card_w, card_h) = (34.0 + 6.8 * longest, 16.0 * panel.series.len() as f64 + 4.0);
+        let corners = [(ox + LEFT + 4.0, oy + TOP + 4.0), (ox + LEFT + pw - 4.0 - card_w, oy + TOP + 4.0), (ox + LEFT + pw - 4.0 - card_w, oy + TOP + ph - 4.0 - card_h), (ox + LEFT + 4.0, oy + TOP + ph - 4.0 - card_h)];
+        let covered = |&(cx, cy): &(f64, f64)| panel.series.iter().flat_map(|s| &s.points).filter(|p| (cx..=cx + card_w).contains(&sx(p.0)) && (cy..=cy + card_h).contains(&sy(p.1))).count();
+        let (cx, cy) = corners.iter().copied().min_by_key(covered).unwrap_or(corners[0]);
+        if !panel.series.is_empty() {
+            let _ = writeln!(out, r##"<rect x="{cx:.1}" y="{cy:.1}" width="{card_w:.1}" height="{card_h:.1}" fill="white" fill-opacity="0.9" stroke="#d1d5db"/>"##);
+        }
+        for (i, s) in panel.series.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let (kx, ky) = (cx + 6.0, cy + 12.0 + 16.0 * i as f64);
             let _ = writeln!(out, r#"<line x1="{kx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"/><text x="{:.1}" y="{:.1}">{}</text>"#, ky - 4.0, kx + 18.0, ky - 4.0, kx + 24.0, ky, escape(&s.name));
         }
     }
@@ -116,7 +128,9 @@ mod tests {
 
     #[test]
     fn ticks_are_round_and_cover_the_range() {
-        assert_eq!(ticks(0.0, 2.6), vec![0.0, 0.5, 1.0, 1.5, 2.0, 2.5]);
+        // 2.6 / 5 = 0.52: the next round step is 1.
+        assert_eq!(ticks(0.0, 2.6), vec![0.0, 1.0, 2.0]);
+        assert_eq!(ticks(0.0, 2.4), vec![0.0, 0.5, 1.0, 1.5, 2.0]);
         let t = ticks(0.0, 4.4e-5);
         assert!(t.len() >= 4 && t.len() <= 11 && t[0] == 0.0, "{t:?}");
         assert_eq!(label(0.30000000000000004), "0.3");

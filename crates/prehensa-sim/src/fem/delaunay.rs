@@ -109,6 +109,58 @@ pub fn sphere_surface_nodes(nodes: usize) -> usize {
     ((102.0 * (nodes as f64 / 180.0).powf(2.0 / 3.0)).round() as usize).clamp(4, nodes)
 }
 
+/// The generator of a Table IV.5 mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TableMeshKind {
+    /// [`TetMesh::box_delaunay`] of [`TABLE_IV_5_BLOCK_SIZE`] (the thesis's "rectangles").
+    Block,
+    /// [`TetMesh::sphere_delaunay`] of [`TABLE_IV_5_SPHERE_RADIUS`], [`sphere_surface_nodes`] on
+    /// the skin.
+    Sphere,
+}
+
+/// One mesh of the thesis's Table IV.5 at its exact element count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TableIv5Mesh {
+    /// Generator.
+    pub kind: TableMeshKind,
+    /// Tetrahedra, as in the thesis.
+    pub tets: usize,
+    /// The thesis's node count (its mesher put more tetrahedra on a node than Delaunay does).
+    pub thesis_nodes: usize,
+    /// Our node count and seed giving exactly `tets` (found by
+    /// `cargo run --release -p prehensa-sim --example thesis_mesh_seeds`).
+    pub nodes: usize,
+    /// Seed of the scattered nodes.
+    pub seed: u64,
+}
+
+/// Table IV.5's blocks of 240 / 994 / 3 006 / 6 096 and spheres of 406 / 779 / 1 954 / 6 131
+/// tetrahedra.
+pub const TABLE_IV_5: [TableIv5Mesh; 8] = [
+    TableIv5Mesh { kind: TableMeshKind::Block, tets: 240, thesis_nodes: 44, nodes: 49, seed: 7 },
+    TableIv5Mesh { kind: TableMeshKind::Block, tets: 994, thesis_nodes: 154, nodes: 175, seed: 4 },
+    TableIv5Mesh { kind: TableMeshKind::Block, tets: 3006, thesis_nodes: 453, nodes: 490, seed: 3 },
+    TableIv5Mesh { kind: TableMeshKind::Block, tets: 6096, thesis_nodes: 940, nodes: 966, seed: 2 },
+    TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 406, thesis_nodes: 70, nodes: 107, seed: 1 },
+    TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 779, thesis_nodes: 108, nodes: 181, seed: 2 },
+    TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 1954, thesis_nodes: 274, nodes: 400, seed: 7 },
+    TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 6131, thesis_nodes: 861, nodes: 0, seed: 0 },
+];
+
+impl TableIv5Mesh {
+    /// The mesh.
+    pub fn build(&self) -> Result<TetMesh, MeshError> {
+        match self.kind {
+            TableMeshKind::Block => TetMesh::box_delaunay(TABLE_IV_5_BLOCK_SIZE, self.nodes - 8, self.seed),
+            TableMeshKind::Sphere => {
+                let surface = sphere_surface_nodes(self.nodes);
+                TetMesh::sphere_delaunay(TABLE_IV_5_SPHERE_RADIUS, surface, self.nodes - surface, self.seed)
+            }
+        }
+    }
+}
+
 /// Random points at least `spacing` apart inside a region (`inside` says whether a point is in
 /// it, `sample` draws a candidate); gives up on a point after many rejections.
 fn scatter(count: usize, spacing: f64, existing: &[Vector3<f64>], rng: &mut rand_chacha::ChaCha8Rng, sample: impl Fn(&mut rand_chacha::ChaCha8Rng) -> Vector3<f64>) -> Result<Vec<Vector3<f64>>, MeshError> {
@@ -217,6 +269,14 @@ mod tests {
         let hull = crate::collision::trimesh::TriMesh::convex_hull(&points).unwrap();
         let hull_volume: f64 = hull.triangles().iter().map(|f| hull.vertices()[f[0]].dot(&hull.vertices()[f[1]].cross(&hull.vertices()[f[2]])) / 6.0).sum();
         assert!((volume - hull_volume).abs() < 1e-12 * hull_volume.abs().max(1.0), "{volume} vs {hull_volume}");
+    }
+
+    #[test]
+    fn the_table_iv_5_meshes_have_the_thesis_element_counts() {
+        for m in TABLE_IV_5 {
+            let mesh = m.build().unwrap();
+            assert_eq!((mesh.tets().len(), mesh.nodes().len()), (m.tets, m.nodes), "{m:?}");
+        }
     }
 
     #[test]
