@@ -28,7 +28,7 @@ fn main() {
         println!("block  {tets:>5} tets (thesis {thesis_nodes} nodes): {found:?} (nodes, seed)");
     }
     for (thesis_nodes, tets) in [(70usize, 406usize), (108, 779), (274, 1954), (861, 6131)].into_iter().filter(|(_, t)| !only_last || *t == 6131) {
-        let found = search(tets, (tets as f64 / (3.8 + 0.75 * (tets as f64 / 406.0).ln())) as usize, |n, seed| {
+        let found = search(tets, (tets as f64 / (3.8 + 0.6 * (tets as f64 / 406.0).ln())) as usize, |n, seed| {
             let s = sphere_surface_nodes(n);
             TetMesh::sphere_delaunay(TABLE_IV_5_SPHERE_RADIUS, s, n - s, seed).ok().map(|m| m.tets().len())
         });

@@ -145,7 +145,7 @@ pub const TABLE_IV_5: [TableIv5Mesh; 8] = [
     TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 406, thesis_nodes: 70, nodes: 107, seed: 1 },
     TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 779, thesis_nodes: 108, nodes: 181, seed: 2 },
     TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 1954, thesis_nodes: 274, nodes: 400, seed: 7 },
-    TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 6131, thesis_nodes: 861, nodes: 0, seed: 0 },
+    TableIv5Mesh { kind: TableMeshKind::Sphere, tets: 6131, thesis_nodes: 861, nodes: 1125, seed: 8 },
 ];
 
 impl TableIv5Mesh {
