@@ -52,3 +52,21 @@ def test_hand_pads_and_pad_compression():
     assert 0.1 < r["force"][1] < 5.0 and r["force"][1] > r["force"][0]
     with pytest.raises(ValueError, match="finger"):
         prehensa.experiments.pad_compression(hand, "toe", "distal", [1e-3])
+
+
+def test_sphere_on_plane_on_the_thesis_mesh():
+    # The thesis's sphere: 180 nodes, 200 skin triangles (unstructured).
+    r = prehensa.experiments.sphere_on_plane(radius=0.01, nodes=180, depths=np.linspace(0, 1e-4, 6))
+    assert r["nodes"] == 180 and r["tets"] > 600
+    assert np.all(np.diff(r["force"]) > 0) and r["weight_depth"] is not None
+
+
+def test_calibrate_pad_recovers_the_modulus_of_a_curve():
+    hand = prehensa.Hand.default()
+    depths = np.array([0.5e-3, 1e-3, 2e-3])
+    curve = prehensa.experiments.pad_compression(hand, "index", "distal", depths)
+    # Twice the force at every depth: twice the modulus, no misfit (force is linear in E).
+    fit = prehensa.experiments.calibrate_pad(hand, "index", "distal", depths, 2 * curve["force"])
+    assert abs(fit["young"] - 2 * 7e4) < 1e-6 * 7e4
+    assert fit["rms_log_error"] < 1e-9
+    np.testing.assert_allclose(fit["predicted_force"], 2 * curve["force"], rtol=1e-9)

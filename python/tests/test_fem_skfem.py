@@ -13,6 +13,9 @@ MESHES = {
     "sphere": lambda: TetMesh.sphere(0.01, 6),
     "ellipsoid": lambda: TetMesh.ellipsoid((0.012, 0.008, 0.006), 6),
     "shell": lambda: TetMesh.cylindrical_shell(0.004, 0.009, 0.02, np.pi, 2),
+    # Unstructured: the thesis's 180-node, 200-triangle sphere and a Delaunay block.
+    "thesis-sphere": lambda: TetMesh.sphere_delaunay(0.01, 102, 78, 0),
+    "delaunay-block": lambda: TetMesh.box_delaunay((0.06, 0.04, 0.01), 60, 2),
 }
 
 

@@ -764,6 +764,21 @@ impl PyTetMesh {
         TetMesh::sphere(radius, resolution).map(|mesh| Self { mesh }).map_err(fem_error)
     }
 
+    /// An unstructured (Delaunay) ball: `surface` nodes on the sphere, `interior` scattered by `seed`.
+    #[staticmethod]
+    #[pyo3(signature = (radius, surface, interior, seed = 0))]
+    fn sphere_delaunay(radius: f64, surface: usize, interior: usize, seed: u64) -> PyResult<Self> {
+        TetMesh::sphere_delaunay(radius, surface, interior, seed).map(|mesh| Self { mesh }).map_err(fem_error)
+    }
+
+    /// An unstructured (Delaunay) block of full extents (x, y, z) (m), base at z = 0: its corners
+    /// and `interior` nodes scattered by `seed`.
+    #[staticmethod]
+    #[pyo3(signature = (size_xyz, interior, seed = 0))]
+    fn box_delaunay(size_xyz: (f64, f64, f64), interior: usize, seed: u64) -> PyResult<Self> {
+        TetMesh::box_delaunay(Vector3::new(size_xyz.0, size_xyz.1, size_xyz.2), interior, seed).map(|mesh| Self { mesh }).map_err(fem_error)
+    }
+
     /// An ellipsoid of semi-axes (a, b, c) (m), `resolution` cells across.
     #[staticmethod]
     fn ellipsoid(semi_axes: (f64, f64, f64), resolution: usize) -> PyResult<Self> {

@@ -28,6 +28,19 @@ class TetMesh:
         return TetMesh(_NativeTetMesh.sphere(radius, resolution))
 
     @staticmethod
+    def sphere_delaunay(radius: float, surface: int, interior: int, seed: int = 0) -> "TetMesh":
+        """An unstructured (Delaunay) ball: ``surface`` nodes on the sphere (its skin has
+        2·surface − 4 triangles; 102 with 78 interior: the thesis's 180-node, 200-triangle
+        sphere), ``interior`` nodes scattered inside by ``seed``."""
+        return TetMesh(_NativeTetMesh.sphere_delaunay(radius, surface, interior, seed))
+
+    @staticmethod
+    def box_delaunay(size_xyz: tuple[float, float, float], interior: int, seed: int = 0) -> "TetMesh":
+        """An unstructured (Delaunay) block, base at z = 0: its 8 corners and ``interior`` nodes
+        scattered inside by ``seed``."""
+        return TetMesh(_NativeTetMesh.box_delaunay(size_xyz, interior, seed))
+
+    @staticmethod
     def ellipsoid(semi_axes: tuple[float, float, float], resolution: int) -> "TetMesh":
         """An ellipsoid of semi-axes (m) with ``resolution`` cells across."""
         return TetMesh(_NativeTetMesh.ellipsoid(tuple(semi_axes), resolution))
