@@ -16,6 +16,7 @@ MESHES = {
     # Unstructured: the thesis's 180-node, 200-triangle sphere and a Delaunay block.
     "thesis-sphere": lambda: TetMesh.sphere_delaunay(0.01, 102, 78, 0),
     "delaunay-block": lambda: TetMesh.box_delaunay((0.06, 0.04, 0.01), 60, 2),
+    "capsule-shell": lambda: TetMesh.capsule_shell(0.005, 0.011, 0.03, 1),
 }
 
 

@@ -764,6 +764,13 @@ impl PyTetMesh {
         TetMesh::sphere(radius, resolution).map(|mesh| Self { mesh }).map_err(fem_error)
     }
 
+    /// A capsule shell around the segment from x = −length/2 to length/2, between radii `inner`
+    /// and `outer` (m), `resolution` cells through the thickness.
+    #[staticmethod]
+    fn capsule_shell(inner: f64, outer: f64, length: f64, resolution: usize) -> PyResult<Self> {
+        TetMesh::capsule_shell(inner, outer, length, resolution).map(|mesh| Self { mesh }).map_err(fem_error)
+    }
+
     /// An unstructured (Delaunay) ball: `surface` nodes on the sphere, `interior` scattered by `seed`.
     #[staticmethod]
     #[pyo3(signature = (radius, surface, interior, seed = 0))]

@@ -28,6 +28,13 @@ class TetMesh:
         return TetMesh(_NativeTetMesh.sphere(radius, resolution))
 
     @staticmethod
+    def capsule_shell(inner: float, outer: float, length: float, resolution: int = 2) -> "TetMesh":
+        """A closed capsule shell (a tube with hemispherical caps) around the segment from
+        x = -length/2 to length/2, between radii ``inner`` and ``outer`` (m), ``resolution`` cells
+        through the thickness."""
+        return TetMesh(_NativeTetMesh.capsule_shell(inner, outer, length, resolution))
+
+    @staticmethod
     def sphere_delaunay(radius: float, surface: int, interior: int, seed: int = 0) -> "TetMesh":
         """An unstructured (Delaunay) ball: ``surface`` nodes on the sphere (its skin has
         2·surface − 4 triangles; 102 with 78 interior: the thesis's 180-node, 200-triangle

@@ -151,7 +151,7 @@ fn compact(nodes: Vec<Vector3<f64>>, tets: Vec<[usize; 4]>, tol: f64) -> (Vec<Ve
 /// Maps a point of the cube `[-1, 1]³` onto the unit ball: the cube shell through the point
 /// (radius `|u|∞`) goes to the sphere of that radius by the "spherified cube" map, which keeps
 /// cells far more even than a radial projection.
-fn cube_to_ball(u: Vector3<f64>) -> Vector3<f64> {
+pub(super) fn cube_to_ball(u: Vector3<f64>) -> Vector3<f64> {
     let s = u.amax();
     if s < 1e-15 {
         return u;

@@ -8,6 +8,7 @@ pub mod experiments;
 pub mod indentation;
 pub mod io;
 pub mod mesh;
+pub mod shell;
 pub mod solve;
 
 use nalgebra::Vector3;
