@@ -223,8 +223,7 @@ def test_collide_contacts_against_a_mesh_die():
     ball = np.eye(4)
     ball[2, 3] = 0.04 + 0.006 * np.sqrt(2) + 1e-4
     scene.add_body("ball", shape="sphere", radius=0.006, mass=0.05, pose=ball)
-    sim = prehensa.Simulation(scene)
-    c = prehensa.collide.contacts(sim)
+    c = prehensa.collide.contacts(scene)  # a scene as it starts
     assert len(c) == 2 and set(c["body_b"]) == {"world/die"} and set(c["body_a"]) == {"ball/ball_shape"}
     np.testing.assert_allclose(np.abs(c["normal"][:, 1:]), np.full((2, 2), np.sqrt(0.5)), atol=1e-12)
     np.testing.assert_allclose(c["gap"], 1e-4 * np.sqrt(0.5), atol=1e-12)

@@ -7,6 +7,7 @@
 use nalgebra::Vector3;
 
 use super::ContactKey;
+use crate::collision::broad::sweep_and_prune;
 use crate::collision::narrow::{reduce_contacts, shape_bounds, NodeContact};
 use crate::collision::rigid::{rigid_contacts_placed, PlacedParry, RigidContact};
 use crate::collision::{tangents, Aabb};
@@ -127,53 +128,70 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
     let margin = options.margin;
     let nv = |a: usize| model.articulations[a].nv();
     out.clear();
-    let mut rigid: Vec<RigidContact> = Vec::new();
-    // Each shape converted for parry on its first pair of the step.
-    let mut converted: Vec<Option<PlacedParry>> = (0..shapes.len()).map(|_| None).collect();
-    for (i, sa) in shapes.iter().enumerate() {
-        for (j, sb) in shapes.iter().enumerate().skip(i + 1) {
-            let pair_tested = if sa.articulation == sb.articulation {
+    // Broad phase: one sweep and prune over the shapes' boxes and the pads' (index ≥ ns), with
+    // the pairs that can never be contacts filtered out — shapes of one articulation unless its
+    // self-collision lists their bodies, two fixed shapes, a pad and the shapes of its own
+    // articulation, two pads on one body.
+    let ns = shapes.len();
+    let mut boxes: Vec<Aabb> = shapes.iter().map(|s| s.bounds).collect();
+    boxes.extend(state.pads.iter().map(|p| p.surface.bounds()));
+    let allowed = |i: usize, j: usize| match (i < ns, j < ns) {
+        (true, true) => {
+            let (sa, sb) = (&shapes[i], &shapes[j]);
+            if sa.articulation == sb.articulation {
                 model.self_pairs[sa.articulation].contains(&(sa.body.min(sb.body), sa.body.max(sb.body)))
             } else {
                 nv(sa.articulation) + nv(sb.articulation) > 0
-            };
-            if !pair_tested || !sa.bounds.inflated(margin).overlaps(&sb.bounds) {
-                continue;
             }
-            rigid.clear();
-            for (k, s) in [(i, sa), (j, sb)] {
-                converted[k].get_or_insert_with(|| PlacedParry::new(s.shape, &s.pose));
-            }
-            if let (Some(pa), Some(pb)) = (&converted[i], &converted[j]) {
-                rigid_contacts_placed(pa, pb, margin, &mut rigid);
-            }
-            let friction = model.friction.get(sa.material, sb.material);
-            for c in &rigid {
-                out.push(ContactPoint {
-                    key: ContactKey::Rigid { a: (sa.articulation as u32, sa.geometry as u32), b: (sb.articulation as u32, sb.geometry as u32), features: c.features },
-                    a: (sa.articulation, sa.body),
-                    b: (sb.articulation, sb.body),
-                    pad: None,
-                    other_pad: None,
-                    point_a: c.point_a,
-                    point_b: c.point_b,
-                    normal: c.normal,
-                    tangents: tangents(&c.normal),
-                    gap: c.gap,
-                    friction,
-                });
-            }
+        }
+        (true, false) => shapes[i].articulation != model.pads[j - ns].articulation,
+        (false, true) => shapes[j].articulation != model.pads[i - ns].articulation,
+        (false, false) => {
+            let (pa, pb) = (&model.pads[i - ns], &model.pads[j - ns]);
+            options.pad_pad && (pa.articulation, pa.body) != (pb.articulation, pb.body)
+        }
+    };
+    let (mut scratch, mut pairs) = (Vec::new(), Vec::new());
+    sweep_and_prune(&boxes, margin, allowed, &mut scratch, &mut pairs);
+    let mut rigid: Vec<RigidContact> = Vec::new();
+    // Each shape converted for parry on its first pair of the step.
+    let mut converted: Vec<Option<PlacedParry>> = (0..shapes.len()).map(|_| None).collect();
+    for &(i, j) in pairs.iter().filter(|(_, j)| *j < ns) {
+        let (sa, sb) = (&shapes[i], &shapes[j]);
+        rigid.clear();
+        for (k, s) in [(i, sa), (j, sb)] {
+            converted[k].get_or_insert_with(|| PlacedParry::new(s.shape, &s.pose));
+        }
+        if let (Some(pa), Some(pb)) = (&converted[i], &converted[j]) {
+            rigid_contacts_placed(pa, pb, margin, &mut rigid);
+        }
+        let friction = model.friction.get(sa.material, sb.material);
+        for c in &rigid {
+            out.push(ContactPoint {
+                key: ContactKey::Rigid { a: (sa.articulation as u32, sa.geometry as u32), b: (sb.articulation as u32, sb.geometry as u32), features: c.features },
+                a: (sa.articulation, sa.body),
+                b: (sb.articulation, sb.body),
+                pad: None,
+                other_pad: None,
+                point_a: c.point_a,
+                point_b: c.point_b,
+                normal: c.normal,
+                tangents: tangents(&c.normal),
+                gap: c.gap,
+                friction,
+            });
         }
     }
     let mut nodes: Vec<NodeContact> = Vec::new();
+    // Each pad with the shapes near it (pairs (shape, ns + pad), shapes first in the sort).
+    let mut near: Vec<(usize, usize)> = pairs.iter().filter(|(i, j)| *i < ns && *j >= ns).map(|&(k, p)| (p - ns, k)).collect();
+    near.sort_unstable();
     for (p, pad) in model.pads.iter().enumerate() {
         let surface = &state.pads[p].surface;
-        let pad_box = surface.bounds();
         nodes.clear();
-        for (k, s) in shapes.iter().enumerate() {
-            if s.articulation == pad.articulation || !s.bounds.inflated(margin).overlaps(&pad_box) {
-                continue;
-            }
+        let from = near.partition_point(|&(q, _)| q < p);
+        for &(_, k) in near[from..].iter().take_while(|&&(q, _)| q == p) {
+            let s = &shapes[k];
             surface.contacts_with(s.articulation as u32, k as u32, s.shape, &s.pose, &s.bounds, margin, &mut nodes);
         }
         reduce_contacts(&mut nodes, options.max_per_pair, options.reduction_cell);
@@ -195,61 +213,54 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
             });
         }
     }
-    if options.pad_pad {
-        pad_on_pad(model, margin, state, poses, out);
-    }
+    let pad_pairs: Vec<(usize, usize)> = pairs.iter().filter(|(i, _)| *i >= ns).map(|&(a, b)| (a - ns, b - ns)).collect();
+    pad_on_pad(model, margin, state, poses, &pad_pairs, out);
 }
 
-/// Contacts of every pad's deformed nodes with the skin of every pad on another body: the node
-/// is tested against the other skin at rest in its body frame (grid cull, then the exact search),
-/// and the other pad's current deformation at the nearest skin vertex is added to the gap.
-fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, out: &mut Vec<ContactPoint>) {
+/// Contacts of the pads' deformed nodes with the skins of the pads the broad phase paired them
+/// with (on other bodies): the node is tested against the other skin at rest in its body frame
+/// (grid cull, then the exact search), and the other pad's current deformation at the nearest
+/// skin vertex is added to the gap.
+fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, pairs: &[(usize, usize)], out: &mut Vec<ContactPoint>) {
     // Deep enough to still find a node that has already sunk into the other pad.
     let depth = margin.max(0.0) + 5e-3;
-    for (a, pa) in model.pads.iter().enumerate() {
-        let box_a = state.pads[a].surface.bounds();
-        for (b, pb) in model.pads.iter().enumerate() {
-            // Each pair once, from the pad sampled more densely (more surface nodes) against the
-            // other's skin: both ways would make two nearly redundant sets of constraints, on which
-            // Gauss–Seidel stalls.
-            let denser = (pa.rest.len(), std::cmp::Reverse(a)) > (pb.rest.len(), std::cmp::Reverse(b));
-            if a == b || !denser || (pa.articulation == pb.articulation && pa.body == pb.body) {
-                continue;
+    for &(x, y) in pairs {
+        // Each pair once, from the pad sampled more densely (more surface nodes) against the
+        // other's skin: both ways would make two nearly redundant sets of constraints, on which
+        // Gauss–Seidel stalls.
+        let (px, py) = (&model.pads[x], &model.pads[y]);
+        let (a, b) = if (px.rest.len(), std::cmp::Reverse(x)) > (py.rest.len(), std::cmp::Reverse(y)) { (x, y) } else { (y, x) };
+        let (pa, pb) = (&model.pads[a], &model.pads[b]);
+        let box_b = state.pads[b].surface.bounds();
+        let pose_b = poses.world[pb.articulation][pb.body];
+        let surface = &state.pads[a].surface;
+        // The other pad's deformation can close a gap: cull with that slack.
+        // A node fixed to its bone is bone, not pad: bone against bone across a joint is the
+        // joint's business, so only free nodes are tested.
+        let free = |k: usize| pa.free_index[k].is_some();
+        surface.near_skin(&box_b.inflated(margin), &pose_b, &pb.skin, &pb.skin_grid, margin + depth, depth, free, |k, gap_rest, point, normal, triangle| {
+            // The other pad's deformation at the skin vertex nearest the contact point.
+            let tri = pb.skin.triangles()[triangle];
+            let kb = *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
+            let moved = state.pads[b].displacement[kb];
+            let gap = gap_rest - normal.dot(&moved);
+            if gap > margin {
+                return;
             }
-            let box_b = state.pads[b].surface.bounds();
-            if !box_a.inflated(margin).overlaps(&box_b) {
-                continue;
-            }
-            let pose_b = poses.world[pb.articulation][pb.body];
-            let surface = &state.pads[a].surface;
-            // The other pad's deformation can close a gap: cull with that slack.
-            // A node fixed to its bone is bone, not pad: bone against bone across a joint is the
-            // joint's business, so only free nodes are tested.
-            let free = |k: usize| pa.free_index[k].is_some();
-            surface.near_skin(&box_b.inflated(margin), &pose_b, &pb.skin, &pb.skin_grid, margin + depth, depth, free, |k, gap_rest, point, normal, triangle| {
-                // The other pad's deformation at the skin vertex nearest the contact point.
-                let tri = pb.skin.triangles()[triangle];
-                let kb = *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
-                let moved = state.pads[b].displacement[kb];
-                let gap = gap_rest - normal.dot(&moved);
-                if gap > margin {
-                    return;
-                }
-                let normal_w = pose_b.rotation * normal;
-                out.push(ContactPoint {
-                    key: ContactKey::PadPad { pad: a as u32, node: pa.surface_nodes[k] as u32, other: b as u32, triangle: triangle as u32 },
-                    a: (pa.articulation, pa.body),
-                    b: (pb.articulation, pb.body),
-                    pad: Some((a, k)),
-                    other_pad: Some((b, kb)),
-                    point_a: surface.positions[k],
-                    point_b: pose_b.transform_point(&(point + moved)),
-                    normal: normal_w,
-                    tangents: tangents(&normal_w),
-                    gap,
-                    friction: model.friction.get(&pa.material, &pb.material),
-                });
+            let normal_w = pose_b.rotation * normal;
+            out.push(ContactPoint {
+                key: ContactKey::PadPad { pad: a as u32, node: pa.surface_nodes[k] as u32, other: b as u32, triangle: triangle as u32 },
+                a: (pa.articulation, pa.body),
+                b: (pb.articulation, pb.body),
+                pad: Some((a, k)),
+                other_pad: Some((b, kb)),
+                point_a: surface.positions[k],
+                point_b: pose_b.transform_point(&(point + moved)),
+                normal: normal_w,
+                tangents: tangents(&normal_w),
+                gap,
+                friction: model.friction.get(&pa.material, &pb.material),
             });
-        }
+        });
     }
 }
