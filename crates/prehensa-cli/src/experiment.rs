@@ -46,15 +46,8 @@ enum Which {
     },
     /// A rigid flat plate pressed onto a pad of a hand.
     PadCompression {
-        /// thumb, index, middle, ring or little.
-        #[arg(long, default_value = "index")]
-        finger: String,
-        /// proximal, middle or distal.
-        #[arg(long, default_value = "distal")]
-        pad: String,
-        /// Plate tilt from the palmar normal towards the fingertip, degrees.
-        #[arg(long, default_value_t = 0.0)]
-        plate_angle: f64,
+        #[command(flatten)]
+        plate: PadPlate,
         /// Depths in metres, comma-separated.
         #[arg(long, value_delimiter = ',', default_values_t = vec![0.0, 5e-4, 1e-3, 1.5e-3, 2e-3, 2.5e-3])]
         depths: Vec<f64>,
@@ -62,14 +55,6 @@ enum Which {
         /// model file's.
         #[arg(long, value_delimiter = ',')]
         resolutions: Vec<usize>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-        /// Also draw the curves as an SVG file.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        #[command(flatten)]
-        hand: crate::hand_args::HandArgs,
     },
     /// Fits a pad's Young's modulus to a measured force–depth curve of a flat plate pressed on
     /// it; prints the modulus to put in the model file (`[pads] young_kpa`) and the misfit.
@@ -77,23 +62,8 @@ enum Which {
         /// CSV of `depth_mm,force_N` lines (`#` comments and a header line allowed).
         #[arg(long)]
         data: PathBuf,
-        /// thumb, index, middle, ring or little.
-        #[arg(long, default_value = "index")]
-        finger: String,
-        /// proximal, middle or distal.
-        #[arg(long, default_value = "distal")]
-        pad: String,
-        /// Plate tilt from the palmar normal towards the fingertip, degrees.
-        #[arg(long, default_value_t = 0.0)]
-        plate_angle: f64,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-        /// Also draw the data and the fitted model as an SVG file.
-        #[arg(long)]
-        plot: Option<PathBuf>,
         #[command(flatten)]
-        hand: crate::hand_args::HandArgs,
+        plate: PadPlate,
     },
     /// A block released on a tilted plane: sticks below the friction angle, slides above.
     Incline {
@@ -191,6 +161,34 @@ enum Which {
         #[command(flatten)]
         common: Common,
     },
+}
+
+/// A flat plate on one pad of a hand: which pad, the plate's tilt, the output.
+#[derive(Args, Debug)]
+struct PadPlate {
+    /// thumb, index, middle, ring or little.
+    #[arg(long, default_value = "index")]
+    finger: String,
+    /// proximal, middle or distal.
+    #[arg(long, default_value = "distal")]
+    pad: String,
+    /// Plate tilt from the palmar normal towards the fingertip, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    plate_angle: f64,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    /// Also draw the curves as an SVG file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    hand: crate::hand_args::HandArgs,
+}
+
+impl PadPlate {
+    fn finger(&self) -> Result<prehensa_hand::Finger> {
+        prehensa_hand::Finger::parse(&self.finger).with_context(|| format!("--finger: expected thumb, index, middle, ring or little, got '{}'", self.finger))
+    }
 }
 
 #[derive(Args, Debug)]
@@ -325,9 +323,10 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             }
             print("indent", &curve, serde_json::json!({"nodes": mesh.nodes().len(), "tets": mesh.tets().len()}), common.json)
         }
-        Which::PadCompression { finger, pad, plate_angle, depths, resolutions, json, plot: plot_to, hand } => {
-            let hand = hand.build()?;
-            let Some(f) = prehensa_hand::Finger::parse(&finger) else { bail!("--finger: expected thumb, index, middle, ring or little, got '{finger}'") };
+        Which::PadCompression { plate, depths, resolutions } => {
+            let hand = plate.hand.build()?;
+            let f = plate.finger()?;
+            let PadPlate { finger, pad, plate_angle, json, .. } = &plate;
             let material = hand.spec().pads.material.as_str();
             // One curve per meshing resolution asked (ellipsoid cells across; shells get half).
             let meshings: Vec<(usize, usize)> = if resolutions.is_empty() {
@@ -340,17 +339,16 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
                 let mut spec = hand.spec().clone();
                 spec.pads.resolution = resolution;
                 spec.pads.shell_resolution = shell;
-                let meshed = prehensa_hand::Hand::from_spec(spec, hand.side());
-                let curve = prehensa_hand::pads::pad_compression(&meshed, f, &pad, &depths, plate_angle.to_radians())?;
-                let tets = meshed.pads()?.iter().find(|p| p.name == format!("{}_{pad}_pad", f.name())).map_or(0, |p| p.mesh.tets().len());
-                curves.push((resolution, tets, curve));
+                let meshed = prehensa_hand::pads::find_pad(&prehensa_hand::Hand::from_spec(spec, hand.side()), f, pad)?;
+                let curve = prehensa_hand::pads::plate_compression(&meshed, &depths, plate_angle.to_radians())?;
+                curves.push((resolution, meshed.mesh.tets().len(), curve));
             }
-            if let Some(path) = &plot_to {
+            if let Some(path) = &plate.plot {
                 let named: Vec<(String, &[IndentationPoint])> = curves.iter().map(|(r, t, c)| (format!("resolution {r} ({t} tets)"), c.as_slice())).collect();
                 plot(path, &format!("{finger} {pad} pad under a flat plate ({material}, plate at {plate_angle}°)"), &named)?;
             }
             let extra = |resolution: &usize, tets: &usize| serde_json::json!({"finger": finger, "pad": pad, "plate_angle_deg": plate_angle, "material": material, "resolution": resolution, "tets": tets});
-            if json {
+            if *json {
                 // One object for one meshing (as the other experiments), a list for several.
                 let mut all: Vec<serde_json::Value> = curves.iter().map(|(r, t, c)| curve_json("pad-compression", c, extra(r, t))).collect();
                 let out = if all.len() == 1 { all.remove(0) } else { serde_json::Value::Array(all) };
@@ -362,12 +360,13 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             }
             Ok(())
         }
-        Which::CalibratePad { data, finger, pad, plate_angle, json, plot: plot_to, hand } => {
-            let hand = hand.build()?;
-            let Some(f) = prehensa_hand::Finger::parse(&finger) else { bail!("--finger: expected thumb, index, middle, ring or little, got '{finger}'") };
+        Which::CalibratePad { data, plate } => {
+            let hand = plate.hand.build()?;
+            let f = plate.finger()?;
+            let PadPlate { finger, pad, plate_angle, json, .. } = &plate;
             let (depths, forces) = read_force_depth(&data)?;
-            let fit = prehensa_hand::pads::calibrate_pad(&hand, f, &pad, &depths, &forces, plate_angle.to_radians())?;
-            if let Some(path) = &plot_to {
+            let fit = prehensa_hand::pads::calibrate_pad(&hand, f, pad, &depths, &forces, plate_angle.to_radians())?;
+            if let Some(path) = &plate.plot {
                 use crate::plot::{svg, Panel, Series};
                 let measured = Series { name: format!("measured ({})", data.display()), points: depths.iter().zip(&forces).map(|(d, f)| (d * 1e3, *f)).collect() };
                 let model = Series { name: format!("linear model, E = {:.1} kPa", fit.young * 1e-3), points: depths.iter().zip(&fit.predicted).map(|(d, f)| (d * 1e3, *f)).collect() };
@@ -375,7 +374,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
                 std::fs::write(path, svg(&format!("{finger} {pad} pad: calibration"), &[panel])).with_context(|| format!("--plot: cannot write {}", path.display()))?;
                 eprintln!("wrote {}", path.display());
             }
-            if json {
+            if *json {
                 println!("{}", serde_json::to_string_pretty(&serde_json::json!({
                     "experiment": "calibrate-pad", "finger": finger, "pad": pad, "young_pa": fit.young, "depth": depths, "force": forces,
                     "predicted_force": fit.predicted, "rms_log_error": fit.rms_log_error, "max_relative_error": fit.max_relative_error,

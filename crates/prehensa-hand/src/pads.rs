@@ -192,8 +192,9 @@ pub fn calibrate_pad(hand: &Hand, finger: Finger, segment: &str, depths: &[f64],
     if let Some(i) = forces.iter().position(|f| !(f.is_finite() && *f >= 0.0)) {
         return Err(bad(format!("calibration: force {i} ({}) must be finite and non-negative", forces[i])));
     }
-    let model = pad_compression(hand, finger, segment, depths, plate_angle)?;
-    let young = hand.pads()?.into_iter().find(|p| p.name == format!("{}_{segment}_pad", finger.name())).map(|p| p.material.young).expect("pad_compression found it");
+    let pad = find_pad(hand, finger, segment)?;
+    let model = plate_compression(&pad, depths, plate_angle)?;
+    let young = pad.material.young;
     let logs: Vec<f64> = model.iter().zip(forces).filter(|(m, f)| m.force > 0.0 && **f > 0.0).map(|(m, f)| (f / m.force).ln()).collect();
     if logs.is_empty() {
         return Err(bad("calibration: no depth at which both the model and the data carry force".into()));
@@ -205,15 +206,23 @@ pub fn calibrate_pad(hand: &Hand, finger: Finger, segment: &str, depths: &[f64],
     Ok(PadCalibration { young: young * scale, predicted, rms_log_error, max_relative_error })
 }
 
+/// The pad `{finger}_{segment}_pad` of a hand (segment: proximal, middle, distal).
+pub fn find_pad(hand: &Hand, finger: Finger, segment: &str) -> Result<Pad, FemError> {
+    let name = format!("{}_{segment}_pad", finger.name());
+    let pads = hand.pads()?;
+    let names = pads.iter().map(|p| p.name.clone()).collect::<Vec<_>>().join(", ");
+    pads.into_iter().find(|p| p.name == name).ok_or_else(|| prehensa_sim::fem::SolveError::Input(format!("no pad '{name}' (have: {names})")).into())
+}
+
+/// A rigid flat plate pressed onto a pad of a hand from the palmar side ([`plate_compression`]).
+pub fn pad_compression(hand: &Hand, finger: Finger, segment: &str, depths: &[f64], plate_angle: f64) -> Result<Vec<IndentationPoint>, FemError> {
+    plate_compression(&find_pad(hand, finger, segment)?, depths, plate_angle)
+}
+
 /// A rigid flat plate pressed onto a pad from the palmar side (its push direction tilted by
 /// `plate_angle` radians from the palmar normal towards the fingertip), frictionless and
 /// quasi-static, to each depth past first touch.
-pub fn pad_compression(hand: &Hand, finger: Finger, segment: &str, depths: &[f64], plate_angle: f64) -> Result<Vec<IndentationPoint>, FemError> {
-    let name = format!("{}_{segment}_pad", finger.name());
-    let pads = hand.pads()?;
-    let pad = pads.iter().find(|p| p.name == name).ok_or_else(|| {
-        prehensa_sim::fem::SolveError::Input(format!("no pad '{name}' (have: {})", pads.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")))
-    })?;
+pub fn plate_compression(pad: &Pad, depths: &[f64], plate_angle: f64) -> Result<Vec<IndentationPoint>, FemError> {
     if depths.is_empty() || !depths.iter().all(|d| d.is_finite() && *d >= 0.0) || !plate_angle.is_finite() {
         return Err(prehensa_sim::fem::SolveError::Input("depths must be finite and non-negative, the plate angle finite".into()).into());
     }

@@ -4,7 +4,6 @@
 //! `fem::delaunay::TABLE_IV_5` holds (a Delaunay mesh has fewer tetrahedra per node than the
 //! thesis's mesher made, so the node counts differ; the search says by how much).
 
-use nalgebra::Vector3;
 use prehensa_sim::fem::delaunay::{sphere_surface_nodes, TABLE_IV_5_BLOCK_SIZE, TABLE_IV_5_SPHERE_RADIUS};
 use prehensa_sim::fem::TetMesh;
 
@@ -34,5 +33,4 @@ fn main() {
         });
         println!("sphere {tets:>5} tets (thesis {thesis_nodes} nodes): {found:?} (nodes, seed)");
     }
-    let _ = Vector3::<f64>::zeros();
 }

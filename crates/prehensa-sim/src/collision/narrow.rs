@@ -79,11 +79,12 @@ impl PadSurface {
     }
 
     /// Contacts of every node within `margin` of `shape` (placed at `pose`, world frame),
-    /// appended to `out`; nodes are culled through the tree against the shape's box.
+    /// appended to `out`; nodes are culled through the tree against the shape's box (a mesh's
+    /// own box).
     pub fn contacts_with(&self, body: u32, geometry: u32, shape: &Shape, pose: &Pose, shape_box: &Aabb, margin: f64, out: &mut Vec<NodeContact>) {
         if let Shape::Mesh(m) = shape {
             // The contact is the node's against this geometry, whichever triangle is nearest.
-            return self.mesh_contacts(m.mesh(), pose, margin, MESH_DEPTH, |_| (body, geometry), out);
+            return self.mesh_contacts(body, geometry, m.mesh(), pose, margin, out);
         }
         let mut candidates = Vec::new();
         self.tree.leaves_overlapping(&shape_box.inflated(margin), &mut candidates);
@@ -104,29 +105,23 @@ impl PadSurface {
     }
 }
 
-/// How deep below a mesh's surface a pad node is still found (a node cannot sink further in
-/// one step at the margins and speeds a hand reaches), m.
+/// How deep below a mesh's surface (a rigid mesh, another pad's skin) a pad node is still found
+/// (a node cannot sink further in one step at the margins and speeds a hand reaches), m.
 pub const MESH_DEPTH: f64 = 5e-3;
 
 impl PadSurface {
     /// Contacts of every node within `margin` of a closed mesh placed at `pose` (nodes already
-    /// inside are found down to `depth`); the geometry id of a contact is the mesh triangle.
-    pub fn contacts_with_mesh(&self, body: u32, mesh: &TriMesh, pose: &Pose, margin: f64, depth: f64, out: &mut Vec<NodeContact>) {
-        self.mesh_contacts(mesh, pose, margin, depth, |triangle| (body, triangle as u32), out);
-    }
-
-    /// The node contacts with a placed mesh, `id(triangle)` naming (body, geometry) of each.
-    fn mesh_contacts(&self, mesh: &TriMesh, pose: &Pose, margin: f64, depth: f64, id: impl Fn(usize) -> (u32, u32), out: &mut Vec<NodeContact>) {
+    /// inside are found down to [`MESH_DEPTH`]), whichever triangle is nearest.
+    fn mesh_contacts(&self, body: u32, geometry: u32, mesh: &TriMesh, pose: &Pose, margin: f64, out: &mut Vec<NodeContact>) {
         let mut near = Vec::new();
         self.nodes_in(&mesh.bounds().transformed(pose).inflated(margin), &mut near);
         near.sort_unstable();
         let to_mesh = pose.inverse();
         for k in near {
             let p = self.positions[k];
-            if let Some((gap, point, normal, triangle)) = mesh.signed_distance(&to_mesh.transform_point(&p), margin.max(0.0) + depth) {
+            if let Some((gap, point, normal, _)) = mesh.signed_distance(&to_mesh.transform_point(&p), margin.max(0.0) + MESH_DEPTH) {
                 if gap <= margin {
                     let normal = pose.rotation * normal;
-                    let (body, geometry) = id(triangle);
                     out.push(NodeContact {
                         id: ContactId { pad: self.pad, node: self.nodes[k] as u32, body, geometry },
                         point: pose.transform_point(&point),

@@ -37,13 +37,14 @@ impl TetMesh {
         // Cells along a cube edge of the caps' spherified cube (even: the equator is a grid line).
         let n = (((std::f64::consts::FRAC_PI_2 * 0.5 * (inner + outer)) / h).round() as usize).max(1) * 2;
         let m = ((length / h).round() as usize).max(usize::from(length > 0.0));
-        // The unit sphere's surface grid, nodes keyed by their cube coordinates; equator nodes
-        // (i = n/2) get one copy per cap.
+        // The unit sphere's surface grid, nodes keyed by their cube coordinates; with a tube,
+        // equator nodes (i = n/2) get one copy per cap (without one the caps share them).
         let mut surface: Vec<Vector3<f64>> = Vec::new();
         let mut keys: BTreeMap<([usize; 3], i8), usize> = BTreeMap::new();
         let half = n / 2;
+        let split = m > 0;
         let mut node = |c: [usize; 3], side: i8, surface: &mut Vec<Vector3<f64>>| {
-            let side = if c[0] == half { side } else { 0 };
+            let side = if c[0] == half && split { side } else { 0 };
             *keys.entry((c, side)).or_insert_with(|| {
                 let u = Vector3::new(c[0] as f64, c[1] as f64, c[2] as f64) * (2.0 / n as f64) - Vector3::repeat(1.0);
                 let mut p = cube_to_ball(u);
@@ -56,6 +57,8 @@ impl TetMesh {
         let mut shift: BTreeMap<usize, f64> = BTreeMap::new();
         let mut triangles: Vec<[usize; 3]> = Vec::new();
         let mut equator: Vec<(usize, usize)> = Vec::new();
+        // The cube coordinates of each −x equator node, to find its +x copy.
+        let mut equator_cube: BTreeMap<usize, [usize; 3]> = BTreeMap::new();
         for axis in 0..3 {
             for end in [0, n] {
                 let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -77,8 +80,10 @@ impl TetMesh {
                             shift.insert(ids[k], side as f64 * 0.5 * length);
                             // An equator edge of a −x quad: the tube starts there.
                             let next = quad[(k + 1) % 4];
-                            if side < 0 && c[0] == half && next[0] == half {
+                            if split && side < 0 && c[0] == half && next[0] == half {
                                 equator.push((ids[k], ids[(k + 1) % 4]));
+                                equator_cube.insert(ids[k], *c);
+                                equator_cube.insert(ids[(k + 1) % 4], next);
                             }
                         }
                         // Cut along the shorter diagonal (the spherified cube's quads are skewed
@@ -96,21 +101,9 @@ impl TetMesh {
         }
         // The tube: rings from each −x equator node to its +x copy through m − 1 new rings.
         let mut ring: BTreeMap<(usize, usize), usize> = BTreeMap::new();
-        let copy_of = |id: usize, surface: &Vec<Vector3<f64>>, keys: &BTreeMap<([usize; 3], i8), usize>| {
-            let (c, _) = keys.iter().find(|(_, v)| **v == id).map(|(k, _)| *k).expect("a surface node");
-            let _ = surface;
-            keys[&(c, 1)]
-        };
-        let equator_nodes: Vec<usize> = {
-            let mut v: Vec<usize> = equator.iter().flat_map(|e| [e.0, e.1]).collect();
-            v.sort_unstable();
-            v.dedup();
-            v
-        };
-        let far: BTreeMap<usize, usize> = equator_nodes.iter().map(|&id| (id, copy_of(id, &surface, &keys))).collect();
-        for &id in &equator_nodes {
+        for (&id, c) in &equator_cube {
             ring.insert((id, 0), id);
-            ring.insert((id, m), far[&id]);
+            ring.insert((id, m), keys[&(*c, 1)]);
             for t in 1..m {
                 surface.push(surface[id]);
                 let new = surface.len() - 1;
@@ -169,10 +162,14 @@ mod tests {
             // resolution (the prism splits near the cube-sphere's corners).
             assert!(q.min_dihedral_deg > 10.0 && q.min_radius_ratio > 0.25, "{q:?}");
         }
-        // A zero-length capsule is a spherical shell.
+        // A zero-length capsule is a spherical shell, in one piece: no skin but the two spheres.
         let ball = TetMesh::capsule_shell(r, big, 0.0, 2).unwrap();
         let sphere_shell = 4.0 / 3.0 * std::f64::consts::PI * (big.powi(3) - r.powi(3));
         assert!((ball.volume() - sphere_shell).abs() / sphere_shell < 0.05);
+        for v in ball.boundary_nodes() {
+            let d = ball.nodes()[v].norm();
+            assert!((d - r).abs() < 1e-12 || (d - big).abs() < 1e-12, "node {v} at {d}");
+        }
         assert!(TetMesh::capsule_shell(0.01, 0.005, 0.02, 2).is_err());
     }
 }

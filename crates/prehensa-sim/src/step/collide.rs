@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::ContactKey;
 use crate::collision::broad::sweep_and_prune;
-use crate::collision::narrow::{reduce_contacts, shape_bounds, NodeContact};
+use crate::collision::narrow::{reduce_contacts, shape_bounds, NodeContact, MESH_DEPTH};
 use crate::collision::rigid::{rigid_contacts_placed, PlacedParry, RigidContact};
 use crate::collision::{tangents, Aabb};
 use crate::friction::FrictionCoefficients;
@@ -214,16 +214,16 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
         }
     }
     let pad_pairs: Vec<(usize, usize)> = pairs.iter().filter(|(i, _)| *i >= ns).map(|&(a, b)| (a - ns, b - ns)).collect();
-    pad_on_pad(model, margin, state, poses, &pad_pairs, out);
+    pad_on_pad(model, margin, state, poses, &boxes[ns..], &pad_pairs, out);
 }
 
 /// Contacts of the pads' deformed nodes with the skins of the pads the broad phase paired them
 /// with (on other bodies): the node is tested against the other skin at rest in its body frame
 /// (grid cull, then the exact search), and the other pad's current deformation at the nearest
 /// skin vertex is added to the gap.
-fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, pairs: &[(usize, usize)], out: &mut Vec<ContactPoint>) {
+fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, pad_boxes: &[Aabb], pairs: &[(usize, usize)], out: &mut Vec<ContactPoint>) {
     // Deep enough to still find a node that has already sunk into the other pad.
-    let depth = margin.max(0.0) + 5e-3;
+    let depth = margin.max(0.0) + MESH_DEPTH;
     for &(x, y) in pairs {
         // Each pair once, from the pad sampled more densely (more surface nodes) against the
         // other's skin: both ways would make two nearly redundant sets of constraints, on which
@@ -231,7 +231,7 @@ fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, pairs: &
         let (px, py) = (&model.pads[x], &model.pads[y]);
         let (a, b) = if (px.rest.len(), std::cmp::Reverse(x)) > (py.rest.len(), std::cmp::Reverse(y)) { (x, y) } else { (y, x) };
         let (pa, pb) = (&model.pads[a], &model.pads[b]);
-        let box_b = state.pads[b].surface.bounds();
+        let box_b = pad_boxes[b];
         let pose_b = poses.world[pb.articulation][pb.body];
         let surface = &state.pads[a].surface;
         // The other pad's deformation can close a gap: cull with that slack.
