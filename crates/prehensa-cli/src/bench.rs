@@ -99,6 +99,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
             let stages: Vec<String> = b.stages.iter().filter(|(_, t)| *t >= 5e-7).map(|(n, t)| format!("{n} {:.0}", t * 1e6)).collect();
             println!("{:<22} {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>8.1} {:>7.0} {:>9.1e} {:>7}  {}{}", b.name, b.median_step_s * 1e6, b.p99_step_s * 1e6, 1.0 / b.median_step_s, b.contacts, b.pressing, b.iterations, b.residual, b.pad_tets, stages.join(", "),
                 if b.unconverged > 0 { format!("  ({} unconverged)", b.unconverged) } else { String::new() });
+            if let Some(a) = b.allocations_per_step {
+                println!("{:<22} heap allocations per timed step: {a}", "");
+            }
         }
     }
     for (label, h) in [("pads against the world", &hand_press), ("pads against the world and each other", &hand_press_self)] {
@@ -142,6 +145,7 @@ fn scene_json(b: &SceneBench) -> serde_json::Value {
         "name": b.name, "steps": b.steps, "median_step_s": b.median_step_s, "p99_step_s": b.p99_step_s,
         "steps_per_second": 1.0 / b.median_step_s, "contacts": b.contacts, "pressing_contacts": b.pressing,
         "iterations": b.iterations, "residual": b.residual, "unconverged_steps": b.unconverged, "stages": stages, "pad_tets": b.pad_tets,
+        "allocations_per_step": b.allocations_per_step,
     })
 }
 

@@ -10,6 +10,10 @@ mod bench;
 
 use clap::{Parser, Subcommand};
 
+#[cfg(feature = "count-allocations")]
+#[global_allocator]
+static ALLOCATOR: prehensa_sim::alloc_count::CountingAllocator = prehensa_sim::alloc_count::CountingAllocator;
+
 /// Prehensa: a physically based virtual hand and a press-brake workstation simulator.
 #[derive(Parser)]
 #[command(name = "prehensa", version, about)]
@@ -35,6 +39,8 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
+    #[cfg(feature = "count-allocations")]
+    let _ = prehensa_hand::benchmarks::ALLOCATION_COUNTER.set(prehensa_sim::alloc_count::allocations_on_this_thread);
     // Rust ignores SIGPIPE, so a closed pipe (`| head`) would make every print panic; the default
     // action ends the process quietly instead.
     #[cfg(unix)]

@@ -9,7 +9,7 @@ use nalgebra::{Vector3, Vector6};
 use prehensa_sim::dynamics::Base;
 use prehensa_sim::fem::{Formulation, Material, SurfaceCompliance, TetMesh};
 use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
-use prehensa_sim::step::{step, ContactStatus, Inputs, StepReport};
+use prehensa_sim::step::{step_into, ContactStatus, Inputs, StepReport};
 use prehensa_sim::world::{ArticulationModel, Model, PadModel, State, StepOptions};
 use prehensa_sim::{Body, Inertia, Joint, JointKind, MultiBody, Pose};
 
@@ -47,7 +47,14 @@ pub struct SceneBench {
     pub stages: Vec<(String, f64)>,
     /// Pad tetrahedra in the scene.
     pub pad_tets: usize,
+    /// Heap allocations per timed step, when an allocation counter is installed
+    /// ([`ALLOCATION_COUNTER`]).
+    pub allocations_per_step: Option<f64>,
 }
+
+/// A process-wide count of heap allocations so far, installed by a binary that counts them (the
+/// CLI's `count-allocations` feature): the scenes then report allocations per step.
+pub static ALLOCATION_COUNTER: std::sync::OnceLock<fn() -> u64> = std::sync::OnceLock::new();
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -69,6 +76,7 @@ struct Collector {
     sweeps: Vec<f64>,
     residuals: Vec<f64>,
     unconverged: usize,
+    allocations: Option<u64>,
 }
 
 impl Collector {
@@ -101,17 +109,26 @@ impl Collector {
             unconverged: self.unconverged,
             stages: self.stages.into_iter().map(|(n, mut v)| (n, median(&mut v))).collect(),
             pad_tets,
+            allocations_per_step: self.allocations.map(|a| a as f64 / n.max(1) as f64),
         }
     }
 }
 
-/// Runs `warmup + steps` steps (`step(k)` does step k) and collects the last `steps` reports.
-fn collect(warmup: usize, steps: usize, mut step: impl FnMut(usize) -> Result<StepReport, String>) -> Result<Collector, String> {
+/// Runs `warmup + steps` steps (`step(k, report)` does step k into the reused report) and
+/// collects the last `steps` reports; with an allocation counter installed, the allocations made
+/// inside the timed steps are counted (the collector's own bookkeeping outside them).
+fn collect(warmup: usize, steps: usize, mut step: impl FnMut(usize, &mut StepReport) -> Result<(), String>) -> Result<Collector, String> {
     let mut out = Collector::default();
+    let counter = ALLOCATION_COUNTER.get();
+    let mut report = StepReport::default();
     for k in 0..warmup + steps {
-        let r = step(k)?;
+        let before = counter.map(|c| c());
+        step(k, &mut report)?;
         if k >= warmup {
-            out.add(&r);
+            if let (Some(c), Some(b)) = (counter, before) {
+                *out.allocations.get_or_insert(0) += c() - b;
+            }
+            out.add(&report);
         }
     }
     Ok(out)
@@ -132,7 +149,10 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
     scene.add_hand("hand", hand.clone(), FingerControl::JointPd, 1.0, 1.0, palm0);
     let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
     let limits = hand.joint_limits();
-    let out = collect(warmup, steps, |k| {
+    let mut q = vec![0.0; limits.len()];
+    // Warmed up over one whole period of the motion (0.5 s), so that the timed steps meet no
+    // posture the step has not seen.
+    let out = collect(warmup.max(500), steps, |k, report| {
         let t = k as f64 * scene.timestep;
         let w = 2.0 * std::f64::consts::PI * 2.0;
         let offset = Vector3::new(0.05 * (w * t).sin(), 0.05 * (w * t).cos(), 0.02 * (2.0 * w * t).sin());
@@ -141,9 +161,13 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
         // From rest (abduction 0) to 35 % of each joint's way to its upper limit: tracking
         // without the fingers or palm pads closing on each other.
         let s = 0.175 - 0.175 * (w * t).cos();
-        let q: Vec<f64> = limits.iter().map(|(lo, hi)| { let rest = 0.0_f64.clamp(*lo, *hi); rest + s * (hi - rest) }).collect();
+        for (qj, (lo, hi)) in q.iter_mut().zip(&limits) {
+            let rest = 0.0_f64.clamp(*lo, *hi);
+            *qj = rest + s * (hi - rest);
+        }
         sim.set_hand_target("hand", Some(pose), Some(twist), Some(&q), None).map_err(|e| e.to_string())?;
-        Ok(sim.step())
+        sim.step_into(report);
+        Ok(())
     })?;
     let tets = pad_tets(&sim, hand);
     Ok(out.finish("hand-free".into(), tets))
@@ -153,7 +177,10 @@ fn hand_free(hand: &Hand, steps: usize, warmup: usize) -> Result<SceneBench, Str
 fn grasp(hand: &Hand, pads: bool, steps: usize, warmup: usize) -> Result<SceneBench, String> {
     let experiment = PowerGrasp { pads, ..Default::default() };
     let (_, mut sim) = experiment.grasped(hand).map_err(|e| e.to_string())?;
-    let out = collect(warmup, steps, |_| Ok(sim.step()))?;
+    let out = collect(warmup, steps, |_, report| {
+        sim.step_into(report);
+        Ok(())
+    })?;
     let tets = pad_tets(&sim, hand);
     Ok(out.finish(if pads { "grasp-soft" } else { "grasp-rigid" }.into(), tets))
 }
@@ -196,7 +223,10 @@ fn two_hands_sheet(steps: usize, warmup: usize) -> Result<SceneBench, String> {
     for name in ["right", "left"] {
         sim.place_hand(name, &q).map_err(|e| e.to_string())?;
     }
-    let out = collect(warmup.max(1500), steps, |_| Ok(sim.step()))?;
+    let out = collect(warmup.max(1500), steps, |_, report| {
+        sim.step_into(report);
+        Ok(())
+    })?;
     let (sheet, _) = sim.body_state("sheet").map_err(|e| e.to_string())?;
     if (sheet.translation[2] - sheet_z).abs() > 0.02 {
         return Err(format!("two-hands-sheet: the sheet did not stay on the hands (moved {:.3} m)", sheet.translation[2] - sheet_z));
@@ -244,8 +274,7 @@ fn sphere_plane(steps: usize, warmup: usize) -> Result<Vec<SceneBench>, String> 
             let start = Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, -zmin), Vector3::new(0.05, 0.03, 0.0));
             let mut state = State::new(&model, &[Pose::identity(), start]);
             state.articulations[1].v[0] = 0.01;
-            let inputs = Inputs { actuation: vec![] };
-            let c = collect(warmup.max(500), steps, |_| Ok(step(&model, &mut state, &inputs)))?;
+            let c = collect(warmup.max(500), steps, |_, report| step_into(&model, &mut state, &Inputs::NONE, report).map_err(|e| e.to_string()))?;
             let pressing = (c.pressing as f64 / c.totals.len().max(1) as f64).round() as usize;
             out.push(c.finish(format!("sphere-plane/{pressing}/mu{mu}"), mesh.tets().len()));
         }

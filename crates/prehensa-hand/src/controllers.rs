@@ -5,10 +5,10 @@
 //! Every controller hands the step its force *and* its stiffness and damping, so the step treats
 //! the coupling implicitly and stays stable for any positive gain at any supported step.
 
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 use prehensa_sim::coupling::{add_base_coupling, SpatialSpring};
 use prehensa_sim::dynamics::{mass_matrix, Base};
-use prehensa_sim::kinematics::{forward_kinematics_into, point_jacobian, KinematicsState};
+use prehensa_sim::kinematics::{forward_kinematics_into, point_jacobian, point_jacobian_into, KinematicsState};
 use prehensa_sim::step::Actuation;
 use prehensa_sim::world::ArticulationState;
 use prehensa_sim::Pose;
@@ -147,21 +147,32 @@ pub struct HandController {
     /// Anti-windup bound on each joint's integrated error, rad·s.
     pub integral_limit: f64,
     integral: Vec<f64>,
+    /// Fingertip control's kinematics and Jacobian buffers, reused every step.
+    kinematics: Option<(KinematicsState, DMatrix<f64>, [usize; 5])>,
 }
 
 impl HandController {
     /// A controller with these gains.
     pub fn new(control: FingerControl, gains: CouplingGains) -> HandController {
-        HandController { control, gains, integral_limit: 0.5, integral: vec![0.0; FINGER_DOF] }
+        HandController { control, gains, integral_limit: 0.5, integral: vec![0.0; FINGER_DOF], kinematics: None }
     }
 
     /// The step's actuation for a hand with a free palm (26 DOF: palm twist, then joints), and the
-    /// coupling wrench on the palm `(force; moment)`, palm frame.
+    /// coupling wrench on the palm `(force; moment)`, palm frame (allocates the actuation; a
+    /// loop reuses one through [`HandController::actuation_into`]).
     pub fn actuation(&mut self, hand: &Hand, state: &ArticulationState, target: &HandTarget, h: f64) -> (Actuation, Vector6<f64>) {
+        let mut act = Actuation::zero(6 + FINGER_DOF);
+        let wrench = self.actuation_into(hand, state, target, h, &mut act);
+        (act, wrench)
+    }
+
+    /// The step's actuation written into `act` (26 DOF, cleared first); returns the coupling
+    /// wrench on the palm `(force; moment)`, palm frame.
+    pub fn actuation_into(&mut self, hand: &Hand, state: &ArticulationState, target: &HandTarget, h: f64, act: &mut Actuation) -> Vector6<f64> {
         let nb = 6;
-        let mut act = Actuation::zero(nb + FINGER_DOF);
+        act.clear();
         let twist = Vector6::from_fn(|i, _| state.v[i]);
-        let palm_wrench = add_base_coupling(&self.gains.palm, &state.base_pose, &twist, &target.palm_pose, &target.palm_twist, &mut act);
+        let palm_wrench = add_base_coupling(&self.gains.palm, &state.base_pose, &twist, &target.palm_pose, &target.palm_twist, act);
         let g = &self.gains;
         match self.control {
             FingerControl::JointPd | FingerControl::JointPid => {
@@ -183,15 +194,18 @@ impl HandController {
                 }
             }
             FingerControl::FingertipPd => {
-                let Some(tips) = &target.fingertips else { return (act, palm_wrench) };
+                let Some(tips) = &target.fingertips else { return palm_wrench };
                 let body = hand.multibody();
-                let mut st = KinematicsState::new(body);
-                forward_kinematics_into(body, &state.q, &mut st);
+                let (st, full, tips_body) = self.kinematics.get_or_insert_with(|| {
+                    let tips_body = Finger::ALL.map(|f| body.body_index(&tip_name(f)).expect("every finger has a tip"));
+                    (KinematicsState::new(body), DMatrix::zeros(6, body.dof()), tips_body)
+                });
+                forward_kinematics_into(body, &state.q, st);
                 for finger in Finger::ALL {
                     let f = finger.index();
-                    let tip = body.body_index(&tip_name(finger)).expect("every finger has a tip");
-                    let full = point_jacobian(body, &st, tip, &Vector3::zeros());
-                    let cols: Vec<usize> = (0..4).map(|k| dof_index(finger, k)).collect();
+                    let tip = tips_body[f];
+                    point_jacobian_into(body, st, tip, &Vector3::zeros(), full);
+                    let cols: [usize; 4] = std::array::from_fn(|k| dof_index(finger, k));
                     let j = nalgebra::SMatrix::<f64, 3, 4>::from_fn(|r, c| full[(r, cols[c])]);
                     let x = st.poses[tip].translation;
                     let k = Matrix3::identity() * g.fingertip_stiffness[f];
@@ -209,7 +223,7 @@ impl HandController {
                 }
             }
         }
-        (act, palm_wrench)
+        palm_wrench
     }
 
     /// Forgets the integrated error (after a reset or a tracking drop-out).

@@ -4,7 +4,7 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use prehensa_sim::coupling::{add_base_coupling, clamp_wrench};
 use prehensa_sim::dynamics::Base;
-use prehensa_sim::step::{detect_contacts, step, Actuation, Contact, ContactKey, Inputs, StepReport};
+use prehensa_sim::step::{detect_contacts, step_into, Actuation, Contact, ContactKey, Inputs, StepReport};
 use prehensa_sim::world::{ArticulationModel, ContactOptions, Model, ModelError, State, StepOptions};
 use prehensa_sim::fem::FemError;
 use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose};
@@ -91,6 +91,8 @@ pub struct Simulation {
     state: State,
     hands: Vec<SimHand>,
     bodies: Vec<SimBody>,
+    /// One actuation per articulation, refilled every step.
+    actuation: Vec<Actuation>,
 }
 
 /// One hand's simulated state.
@@ -174,7 +176,8 @@ impl Simulation {
             }
         }
         let state = State::new(&model, &poses);
-        Ok(Simulation { model, state, hands, bodies })
+        let actuation = model.articulations.iter().map(|a| Actuation::zero(a.nv())).collect();
+        Ok(Simulation { model, state, hands, bodies, actuation })
     }
 
     fn hand_index(&self, name: &str) -> Result<usize, SimulationError> {
@@ -248,8 +251,10 @@ impl Simulation {
             h.target.palm_twist = t;
         }
         if let Some(q) = joints {
-            let limits = h.hand.joint_limits();
-            h.target.joints = q.iter().zip(&limits).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
+            let limits = h.hand.multibody().limits();
+            for ((t, v), (lo, hi)) in h.target.joints.iter_mut().zip(q).zip(limits) {
+                *t = v.clamp(*lo, *hi);
+            }
         }
         if fingertips.is_some() {
             h.target.fingertips = fingertips;
@@ -288,21 +293,29 @@ impl Simulation {
         Ok(())
     }
 
-    /// Advances one step: controllers → engine step.
+    /// Advances one step: controllers → engine step (allocates the report; a loop reuses one
+    /// through [`Simulation::step_into`]).
     pub fn step(&mut self) -> StepReport {
+        let mut report = StepReport::default();
+        self.step_into(&mut report);
+        report
+    }
+
+    /// Advances one step, writing what it did into `report` (its buffers reused): nothing is
+    /// allocated once the contact set has been seen.
+    pub fn step_into(&mut self, report: &mut StepReport) {
         let h = self.model.options.timestep;
-        let mut actuation: Vec<Actuation> = self.model.articulations.iter().map(|a| Actuation::zero(a.nv())).collect();
         for hand in &mut self.hands {
             let st = &self.state.articulations[hand.articulation];
-            let (act, wrench) = hand.controller.actuation(&hand.hand, st, &hand.target, h);
-            actuation[hand.articulation] = act;
-            hand.palm_wrench = wrench;
+            hand.palm_wrench = hand.controller.actuation_into(&hand.hand, st, &hand.target, h, &mut self.actuation[hand.articulation]);
         }
         for body in &mut self.bodies {
             let Some(device) = &body.device else { continue };
             let st = &self.state.articulations[body.articulation];
             let twist = Vector6::from_fn(|i, _| st.v[i]);
-            let on_body = add_base_coupling(&device.spring, &st.base_pose, &twist, &body.device_pose, &body.device_twist, &mut actuation[body.articulation]);
+            let actuation = &mut self.actuation[body.articulation];
+            actuation.clear();
+            let on_body = add_base_coupling(&device.spring, &st.base_pose, &twist, &body.device_pose, &body.device_twist, actuation);
             // The device feels the opposite of what the body feels, rendered in the world frame.
             let r = st.base_pose.rotation;
             let f = r * Vector3::new(on_body[0], on_body[1], on_body[2]);
@@ -312,7 +325,8 @@ impl Simulation {
             body.rendered = rendered;
             body.saturated = saturated;
         }
-        step(&self.model, &mut self.state, &Inputs { actuation })
+        // The actuations are sized from the model when the simulation is built: they always fit.
+        step_into(&self.model, &mut self.state, &Inputs { actuation: &self.actuation }, report).expect("a simulation's actuations are sized from its model");
     }
 
     /// A hand's simulated state.

@@ -84,7 +84,7 @@ fn predicted_spectral_radius_matches_the_simulated_coupling() {
             let mut act = Actuation::zero(6);
             let twist = Vector6::from_fn(|i, _| st.v[i]);
             add_base_coupling(&spring, &st.base_pose, &twist, &Pose::identity(), &Vector6::zeros(), &mut act);
-            step(&model, &mut state, &Inputs { actuation: vec![act] });
+            step(&model, &mut state, &Inputs { actuation: &[act] }).unwrap();
             xs.push(state.articulations[0].base_pose.translation[0]);
         }
         let predicted = analyse(mass, k, b, h, Scheme::Implicit).spectral_radius;

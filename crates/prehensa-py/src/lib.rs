@@ -27,7 +27,7 @@ use prehensa_hand::grasp_forces::{finger_forces, pad_forces, ForceSum};
 use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
-use prehensa_sim::step::ContactStatus;
+use prehensa_sim::step::{ContactStatus, StepReport};
 use prehensa_sim::collision::MeshShape;
 use prehensa_sim::{Pose, Shape};
 use prehensa_sim::export::{to_mjcf, to_urdf};
@@ -597,13 +597,11 @@ impl PySimulation {
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, n: usize) -> PyStepReport {
         let mut fallbacks = Vec::new();
-        let mut last = None;
+        let mut r = StepReport::default();
         for _ in 0..n.max(1) {
-            let r = self.sim.step();
-            fallbacks.extend(r.fallbacks.iter().map(|f| (f.articulation.clone(), f.reason.clone())));
-            last = Some(r);
+            self.sim.step_into(&mut r);
+            fallbacks.extend(r.fallbacks.iter().map(|f| (f.articulation.clone(), f.reason.to_string())));
         }
-        let r = last.expect("at least one step");
         let model = self.sim.model();
         let name = |(a, b): (usize, usize)| format!("{}/{}", model.articulations[a].name, model.articulations[a].body.bodies()[b].name);
         let contacts = r

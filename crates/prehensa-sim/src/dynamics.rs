@@ -39,22 +39,27 @@ fn motion_subspace(model: &MultiBody, body: usize) -> Option<(usize, Vector6<f64
     }
 }
 
-/// Pose of each body relative to its parent at joint angles `q`.
-fn local_transforms(model: &MultiBody, q: &[f64]) -> Vec<Transform> {
-    model
-        .bodies()
-        .iter()
-        .enumerate()
-        .map(|(i, body)| {
-            let pose = match (&body.joint.kind, model.dof_of_body(i)) {
-                (JointKind::Revolute { axis, .. }, Some(d)) => {
-                    body.joint.placement.compose(&Pose::new(rotation_about_axis(axis, q[d]), Vector3::zeros()))
-                }
-                _ => body.joint.placement,
-            };
-            Transform::from_pose(&pose)
-        })
-        .collect()
+/// Pose of each body relative to its parent at joint angles `q`, into `out`.
+fn local_transforms_into(model: &MultiBody, q: &[f64], out: &mut Vec<Transform>) {
+    out.clear();
+    out.extend(model.bodies().iter().enumerate().map(|(i, body)| {
+        let pose = match (&body.joint.kind, model.dof_of_body(i)) {
+            (JointKind::Revolute { axis, .. }, Some(d)) => body.joint.placement.compose(&Pose::new(rotation_about_axis(axis, q[d]), Vector3::zeros())),
+            _ => body.joint.placement,
+        };
+        Transform::from_pose(&pose)
+    }));
+}
+
+/// Buffers of the recursive algorithms (per-body transforms, velocities, accelerations,
+/// forces, composite inertias), reused across calls so that a step allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct DynamicsScratch {
+    transforms: Vec<Transform>,
+    velocity: Vec<Vector6<f64>>,
+    acceleration: Vec<Vector6<f64>>,
+    force: Vec<Vector6<f64>>,
+    composite: Vec<Matrix6<f64>>,
 }
 
 /// Root twist `(ω; v)` from generalised velocities (zero for a fixed base).
@@ -81,19 +86,42 @@ pub fn inverse_dynamics(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> DVector<f64> {
+    let mut tau = DVector::zeros(base.dof() + model.dof());
+    inverse_dynamics_into(model, base, base_pose, q, v, Some(a), gravity, &mut DynamicsScratch::default(), &mut tau);
+    tau
+}
+
+/// [`inverse_dynamics`] into `tau` (length `nv`) with reused buffers; `a = None` is zero
+/// acceleration (the bias forces).
+#[allow(clippy::too_many_arguments)]
+pub fn inverse_dynamics_into(
+    model: &MultiBody,
+    base: Base,
+    base_pose: &Pose,
+    q: &[f64],
+    v: &[f64],
+    a: Option<&[f64]>,
+    gravity: &Vector3<f64>,
+    scratch: &mut DynamicsScratch,
+    tau: &mut DVector<f64>,
+) {
     let nb = base.dof();
     let n = model.bodies().len();
-    let x = local_transforms(model, q);
-    let mut vel = vec![Vector6::zeros(); n];
-    let mut acc = vec![Vector6::zeros(); n];
-    let mut force = vec![Vector6::zeros(); n];
+    let accel = |k: usize| a.map_or(0.0, |a| a[k]);
+    local_transforms_into(model, q, &mut scratch.transforms);
+    let DynamicsScratch { transforms: x, velocity: vel, acceleration: acc, force, .. } = scratch;
+    for buffer in [&mut *vel, &mut *acc, &mut *force] {
+        buffer.clear();
+        buffer.resize(n, Vector6::zeros());
+    }
     // Gravity enters as an upward acceleration of the root (Featherstone's trick).
     let g_root = match base {
         Base::Fixed => *gravity,
         Base::Free => base_pose.rotation.transpose() * gravity,
     };
     vel[0] = root_motion(base, v);
-    acc[0] = root_motion(base, a) - join(Vector3::zeros(), g_root);
+    let root_accel: [f64; 6] = if base == Base::Free { std::array::from_fn(accel) } else { [0.0; 6] };
+    acc[0] = root_motion(base, &root_accel) - join(Vector3::zeros(), g_root);
     for i in 0..n {
         if let Some(p) = model.bodies()[i].parent {
             let mut vi = x[i].motion(&vel[p]);
@@ -101,7 +129,7 @@ pub fn inverse_dynamics(
             if let Some((d, s)) = motion_subspace(model, i) {
                 let vj = s * v[nb + d];
                 vi += vj;
-                ai += s * a[nb + d] + cross_motion(&vi, &vj);
+                ai += s * accel(nb + d) + cross_motion(&vi, &vj);
             }
             vel[i] = vi;
             acc[i] = ai;
@@ -109,7 +137,7 @@ pub fn inverse_dynamics(
         let inertia = spatial_inertia(&model.bodies()[i].inertia);
         force[i] = inertia * acc[i] + cross_force(&vel[i], &(inertia * vel[i]));
     }
-    let mut tau = DVector::zeros(nb + model.dof());
+    tau.fill(0.0);
     for i in (1..n).rev() {
         if let Some((d, s)) = motion_subspace(model, i) {
             tau[nb + d] = s.dot(&force[i]);
@@ -123,23 +151,31 @@ pub fn inverse_dynamics(
             tau[k] = f;
         }
     }
-    tau
 }
 
 /// Joint-space mass matrix by the composite-rigid-body algorithm.
 pub fn mass_matrix(model: &MultiBody, base: Base, q: &[f64]) -> DMatrix<f64> {
+    let nv = base.dof() + model.dof();
+    let mut h = DMatrix::zeros(nv, nv);
+    mass_matrix_into(model, base, q, &mut DynamicsScratch::default(), &mut h);
+    h
+}
+
+/// [`mass_matrix`] into `h` (`nv × nv`) with reused buffers.
+pub fn mass_matrix_into(model: &MultiBody, base: Base, q: &[f64], scratch: &mut DynamicsScratch, h: &mut DMatrix<f64>) {
     let nb = base.dof();
     let n = model.bodies().len();
-    let x = local_transforms(model, q);
-    let mut composite: Vec<Matrix6<f64>> = model.bodies().iter().map(|b| spatial_inertia(&b.inertia)).collect();
+    local_transforms_into(model, q, &mut scratch.transforms);
+    let DynamicsScratch { transforms: x, composite, .. } = scratch;
+    composite.clear();
+    composite.extend(model.bodies().iter().map(|b| spatial_inertia(&b.inertia)));
     for i in (1..n).rev() {
         let p = model.bodies()[i].parent.expect("non-root bodies have parents");
         let xm = x[i].matrix();
         let add = xm.transpose() * composite[i] * xm;
         composite[p] += add;
     }
-    let nv = nb + model.dof();
-    let mut h = DMatrix::zeros(nv, nv);
+    h.fill(0.0);
     for i in 1..n {
         let Some((di, si)) = motion_subspace(model, i) else { continue };
         let row = nb + di;
@@ -172,13 +208,13 @@ pub fn mass_matrix(model: &MultiBody, base: Base, q: &[f64]) -> DMatrix<f64> {
             }
         }
     }
-    h
 }
 
 /// Generalised bias forces `C(q, v) v + g(q)` (inverse dynamics at zero acceleration).
 pub fn bias_forces(model: &MultiBody, base: Base, base_pose: &Pose, q: &[f64], v: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
-    let zeros = vec![0.0; v.len()];
-    inverse_dynamics(model, base, base_pose, q, v, &zeros, gravity)
+    let mut tau = DVector::zeros(v.len());
+    inverse_dynamics_into(model, base, base_pose, q, v, None, gravity, &mut DynamicsScratch::default(), &mut tau);
+    tau
 }
 
 /// A mass matrix that could not be factorised (a massless subtree that moves).

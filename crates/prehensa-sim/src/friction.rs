@@ -8,7 +8,7 @@
 //! `docs/contact.md`.
 
 /// The coefficients of one material pair.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrictionCoefficients {
     /// Largest tangential/normal force ratio that still sticks.
     pub static_mu: f64,

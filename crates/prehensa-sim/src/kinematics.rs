@@ -56,6 +56,13 @@ pub fn forward_kinematics(model: &MultiBody, q: &[f64]) -> Vec<Pose> {
 /// root and the body are zero.
 pub fn spatial_jacobian(model: &MultiBody, state: &KinematicsState, body: usize) -> DMatrix<f64> {
     let mut jac = DMatrix::zeros(6, model.dof());
+    spatial_jacobian_into(model, state, body, &mut jac);
+    jac
+}
+
+/// [`spatial_jacobian`] into `jac` (6 × dof).
+pub fn spatial_jacobian_into(model: &MultiBody, state: &KinematicsState, body: usize, jac: &mut DMatrix<f64>) {
+    jac.fill(0.0);
     let twists = model.space_twists();
     let mut b = Some(body);
     while let Some(i) = b {
@@ -66,13 +73,19 @@ pub fn spatial_jacobian(model: &MultiBody, state: &KinematicsState, body: usize)
         }
         b = parent;
     }
-    jac
 }
 
 /// Jacobian of a point fixed on a body, rows `[linear; angular]`, linear part the velocity of that
 /// point, both in root axes (Pinocchio's LOCAL_WORLD_ALIGNED at that point).
 pub fn point_jacobian(model: &MultiBody, state: &KinematicsState, body: usize, point_in_body: &Vector3<f64>) -> DMatrix<f64> {
-    let mut jac = spatial_jacobian(model, state, body);
+    let mut jac = DMatrix::zeros(6, model.dof());
+    point_jacobian_into(model, state, body, point_in_body, &mut jac);
+    jac
+}
+
+/// [`point_jacobian`] into `jac` (6 × dof).
+pub fn point_jacobian_into(model: &MultiBody, state: &KinematicsState, body: usize, point_in_body: &Vector3<f64>, jac: &mut DMatrix<f64>) {
+    spatial_jacobian_into(model, state, body, jac);
     let p = state.poses[body].transform_point(point_in_body);
     for c in 0..jac.ncols() {
         let col: Vector6<f64> = jac.fixed_view::<6, 1>(0, c).into_owned();
@@ -80,7 +93,6 @@ pub fn point_jacobian(model: &MultiBody, state: &KinematicsState, body: usize, p
         let v = Vector3::new(col[0], col[1], col[2]) + w.cross(&p);
         jac.fixed_view_mut::<3, 1>(0, c).copy_from(&v);
     }
-    jac
 }
 
 #[cfg(test)]

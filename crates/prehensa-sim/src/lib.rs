@@ -2,6 +2,7 @@
 //! inverse kinematics, finite-element pads, collision, frictional contact, the step pipeline and
 //! model exports.
 
+pub mod alloc_count;
 pub mod collision;
 pub mod config;
 pub mod coupling;
@@ -15,6 +16,7 @@ pub mod kinematics;
 pub mod multibody;
 pub mod se3;
 pub mod spatial;
+pub mod tree_factor;
 pub mod step;
 pub mod world;
 

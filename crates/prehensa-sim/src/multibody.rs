@@ -201,6 +201,10 @@ pub struct MultiBody {
     home: Vec<Pose>,
     /// Unit twist of each degree of freedom in the root frame at q = 0 (`T̂_k` of Eq. III-54).
     space_twists: Vec<Vector6<f64>>,
+    /// `(lower, upper)` limits of each degree of freedom, radians.
+    limits: Vec<(f64, f64)>,
+    /// The nearest degree of freedom above each one towards the root (`None` at the root).
+    dof_parents: Vec<Option<usize>>,
 }
 
 impl MultiBody {
@@ -264,7 +268,27 @@ impl MultiBody {
             }
             home.push(pose);
         }
-        Ok(Self { name: name.into(), bodies, dof_of_body, body_of_dof, home, space_twists })
+        let limits = body_of_dof
+            .iter()
+            .map(|&b| match bodies[b].joint.kind {
+                JointKind::Revolute { lower, upper, .. } => (lower, upper),
+                JointKind::Fixed => unreachable!("a degree of freedom always belongs to a revolute joint"),
+            })
+            .collect();
+        let dof_parents = body_of_dof
+            .iter()
+            .map(|&b| {
+                let mut up = bodies[b].parent;
+                while let Some(p) = up {
+                    if let Some(d) = dof_of_body[p] {
+                        return Some(d);
+                    }
+                    up = bodies[p].parent;
+                }
+                None
+            })
+            .collect();
+        Ok(Self { name: name.into(), bodies, dof_of_body, body_of_dof, home, space_twists, limits, dof_parents })
     }
 
     /// Model name.
@@ -304,13 +328,18 @@ impl MultiBody {
 
     /// `(lower, upper)` limits of each degree of freedom, radians.
     pub fn joint_limits(&self) -> Vec<(f64, f64)> {
-        self.body_of_dof
-            .iter()
-            .map(|&b| match self.bodies[b].joint.kind {
-                JointKind::Revolute { lower, upper, .. } => (lower, upper),
-                JointKind::Fixed => unreachable!("a degree of freedom always belongs to a revolute joint"),
-            })
-            .collect()
+        self.limits.clone()
+    }
+
+    /// `(lower, upper)` limits of each degree of freedom, radians, borrowed.
+    pub fn limits(&self) -> &[(f64, f64)] {
+        &self.limits
+    }
+
+    /// For each degree of freedom, the nearest one between it and the root (`None` for the
+    /// first of a chain): the tree the mass matrix's sparsity follows.
+    pub fn dof_parents(&self) -> &[Option<usize>] {
+        &self.dof_parents
     }
 
     /// Pose of each body in the root frame at q = 0.

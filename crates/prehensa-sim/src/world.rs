@@ -10,7 +10,8 @@ use crate::fem::{SurfaceCompliance, TetMesh};
 use crate::friction::FrictionTable;
 use crate::multibody::MultiBody;
 use crate::se3::Pose;
-use crate::step::ContactKey;
+use crate::collision::rigid::ParryShape;
+use crate::step::{ContactKey, StepWorkspace};
 
 /// One articulated tree in the world (a hand, a tool, a free object).
 #[derive(Clone, Debug)]
@@ -170,6 +171,21 @@ pub struct Model {
     /// Per articulation, the body pairs whose rigid shapes are tested against each other (empty:
     /// no self-collision, the default); see [`Model::set_self_collision`].
     pub self_pairs: Vec<std::collections::BTreeSet<(usize, usize)>>,
+    /// Every rigid geometry of the articulations, in order (bodies in order, then their
+    /// geometries), with its parry shape built once here and placed by pose each step.
+    pub(crate) geometries: Vec<GeometrySlot>,
+}
+
+/// Where one rigid geometry of the model is, and its shape converted for parry.
+#[derive(Clone, Debug)]
+pub(crate) struct GeometrySlot {
+    pub articulation: usize,
+    pub body: usize,
+    /// Index among the body's geometries.
+    pub in_body: usize,
+    /// Index among the articulation's geometries (contact keys use it).
+    pub in_articulation: usize,
+    pub parry: ParryShape,
 }
 
 impl Model {
@@ -210,7 +226,17 @@ impl Model {
             return Err(ModelError::Contact(format!("expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}")));
         }
         let self_pairs = vec![Default::default(); articulations.len()];
-        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard(), self_pairs })
+        let mut geometries = Vec::new();
+        for (a, art) in articulations.iter().enumerate() {
+            let mut in_articulation = 0;
+            for (b, body) in art.body.bodies().iter().enumerate() {
+                for (in_body, g) in body.geometries.iter().enumerate() {
+                    geometries.push(GeometrySlot { articulation: a, body: b, in_body, in_articulation, parry: ParryShape::new(&g.shape) });
+                    in_articulation += 1;
+                }
+            }
+        }
+        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard(), self_pairs, geometries })
     }
 
     /// Adds a pad, checking it against the articulations.
@@ -246,10 +272,15 @@ impl Model {
     pub fn articulation(&self, name: &str) -> Option<usize> {
         self.articulations.iter().position(|a| a.name == name)
     }
+
+    /// The geometry of a slot.
+    pub(crate) fn geometry(&self, slot: &GeometrySlot) -> &crate::multibody::Geometry {
+        &self.articulations[slot.articulation].body.bodies()[slot.body].geometries[slot.in_body]
+    }
 }
 
 /// Where one articulation is: root pose, joint angles and generalised velocity.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct ArticulationState {
     /// Root pose in the world (identity for a fixed base).
     pub base_pose: Pose,
@@ -257,6 +288,24 @@ pub struct ArticulationState {
     pub q: Vec<f64>,
     /// Generalised velocity: root twist `(linear; angular)` in the root frame (free base), then joint rates.
     pub v: DVector<f64>,
+}
+
+impl Clone for ArticulationState {
+    fn clone(&self) -> Self {
+        ArticulationState { base_pose: self.base_pose, q: self.q.clone(), v: self.v.clone() }
+    }
+
+    /// Copies into the existing buffers (the step keeps its last good state this way, without
+    /// allocating).
+    fn clone_from(&mut self, source: &Self) {
+        self.base_pose = source.base_pose;
+        self.q.clone_from(&source.q);
+        if self.v.len() == source.v.len() {
+            self.v.copy_from(&source.v);
+        } else {
+            self.v = source.v.clone();
+        }
+    }
 }
 
 /// Where one pad is: its surface nodes' displacement and their collision tree.
@@ -282,6 +331,8 @@ pub struct State {
     pub(crate) warm_start: Vec<(ContactKey, Vector3<f64>)>,
     /// The state before the last step, restored when a step fails its checks.
     pub(crate) last_good: Vec<ArticulationState>,
+    /// Every per-step buffer of the pipeline, sized for the model and reused.
+    pub(crate) work: StepWorkspace,
 }
 
 impl State {
@@ -303,6 +354,6 @@ impl State {
             .enumerate()
             .map(|(i, p)| PadState { displacement: vec![Vector3::zeros(); p.rest.len()], surface: PadSurface::new(i as u32, p.surface_nodes.clone(), p.rest.clone()) })
             .collect();
-        State { time: 0.0, last_good: articulations.clone(), articulations, pads, warm_start: Vec::new() }
+        State { time: 0.0, last_good: articulations.clone(), articulations, pads, warm_start: Vec::new(), work: StepWorkspace::new(model) }
     }
 }

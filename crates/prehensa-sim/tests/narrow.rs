@@ -34,7 +34,7 @@ fn node_contacts_match_brute_force_exactly() {
         let pose = random_pose(&mut rng, 0.012);
         let margin = 1e-3;
         let mut found = Vec::new();
-        ps.contacts_with(7, 1, shape, &pose, &shape_bounds(shape, &pose), margin, &mut found);
+        ps.contacts_with(7, 1, shape, &pose, &shape_bounds(shape, &pose), margin, &mut Vec::new(), &mut found);
         // Brute force: every node, no culling.
         let expected: Vec<(u32, f64)> = surface
             .iter()
@@ -72,10 +72,10 @@ fn contact_ids_persist_while_the_pad_moves() {
     let at = |dz: f64| surface.iter().map(|&v| pad.nodes()[v] + Vector3::new(0.0, 0.0, dz)).collect::<Vec<_>>();
     let mut ps = PadSurface::new(0, surface.clone(), at(0.0));
     let mut first = Vec::new();
-    ps.contacts_with(1, 0, &plate, &plate_pose, &shape_bounds(&plate, &plate_pose), 2e-3, &mut first);
+    ps.contacts_with(1, 0, &plate, &plate_pose, &shape_bounds(&plate, &plate_pose), 2e-3, &mut Vec::new(), &mut first);
     ps.update(&at(-1e-5));
     let mut second = Vec::new();
-    ps.contacts_with(1, 0, &plate, &plate_pose, &shape_bounds(&plate, &plate_pose), 2e-3, &mut second);
+    ps.contacts_with(1, 0, &plate, &plate_pose, &shape_bounds(&plate, &plate_pose), 2e-3, &mut Vec::new(), &mut second);
     assert!(!first.is_empty());
     for c in &first {
         assert!(second.iter().any(|d| d.id == c.id), "a contact that lasts keeps its id");
@@ -92,10 +92,10 @@ fn reduction_keeps_the_deepest_per_cell() {
     let plate = Shape::Box { half_extents: Vector3::new(0.1, 0.1, 0.01) };
     let pose = Pose::from_translation(Vector3::new(0.0, 0.0, -0.01));
     let mut contacts = Vec::new();
-    ps.contacts_with(1, 0, &plate, &pose, &shape_bounds(&plate, &pose), 5e-4, &mut contacts);
+    ps.contacts_with(1, 0, &plate, &pose, &shape_bounds(&plate, &pose), 5e-4, &mut Vec::new(), &mut contacts);
     let before = contacts.clone();
     assert!(before.len() > 500, "{}", before.len());
-    reduce_contacts(&mut contacts, 64, 0.005);
+    reduce_contacts(&mut contacts, 64, 0.005, &mut Default::default());
     assert!(contacts.len() <= 49 && contacts.len() >= 25, "{} kept", contacts.len());
     // Every kept contact is the deepest in its cell.
     let deepest = before.iter().map(|c| c.gap).fold(f64::INFINITY, f64::min);
@@ -113,7 +113,7 @@ fn sweep_and_prune_matches_brute_force() {
         })
         .collect();
     let allowed = |a: usize, b: usize| (a + b) % 7 != 0;
-    let (mut scratch, mut pairs) = (Vec::new(), Vec::new());
+    let (mut scratch, mut pairs) = (Default::default(), Vec::new());
     sweep_and_prune(&boxes, 0.01, allowed, &mut scratch, &mut pairs);
     let mut brute = Vec::new();
     for a in 0..boxes.len() {

@@ -61,7 +61,7 @@ fn an_elastic_ball_rests_on_a_plane_with_the_static_contact_solution() {
     let weight = 0.05 * 9.81;
     let mut last = None;
     for _ in 0..3000 {
-        let r = step(&b.model, &mut state, &Inputs { actuation: vec![] });
+        let r = step(&b.model, &mut state, &Inputs::NONE).unwrap();
         last = Some(r);
     }
     let report = last.unwrap();
@@ -106,7 +106,7 @@ fn a_rolling_free_ball_does_not_lose_its_pad() {
     let mut state = State::new(&b.model, &[Pose::identity(), Pose::from_translation(Vector3::new(0.0, 0.0, -zmin))]);
     state.articulations[1].v[0] = 0.3;
     for _ in 0..1000 {
-        let r = step(&b.model, &mut state, &Inputs { actuation: vec![] });
+        let r = step(&b.model, &mut state, &Inputs::NONE).unwrap();
         assert!(r.fallbacks.is_empty());
     }
     let p = state.articulations[1].base_pose.translation;
@@ -148,7 +148,7 @@ fn an_elastic_ball_rests_on_an_elastic_slab() {
     let weight = 0.05 * 9.81;
     let mut last = None;
     for _ in 0..3000 {
-        let r = step(&model, &mut state, &Inputs { actuation: vec![] });
+        let r = step(&model, &mut state, &Inputs::NONE).unwrap();
         assert!(r.fallbacks.is_empty());
         last = Some(r);
     }

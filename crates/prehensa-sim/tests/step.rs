@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use prehensa_sim::dynamics::Base;
-use prehensa_sim::step::{step, Actuation, Inputs};
+use prehensa_sim::step::{step, Actuation, FallbackReason, InputError, Inputs};
 use prehensa_sim::world::{ArticulationModel, Model, State, StepOptions};
 use prehensa_sim::{Body, Inertia, Joint, JointKind, MultiBody, Pose};
 
@@ -50,10 +50,10 @@ fn free_fall_follows_the_semi_implicit_euler_closed_form() {
     let h = 1e-3;
     let model = model_of(block(2.0), Base::Free, h);
     let mut state = State::new(&model, &[Pose::identity()]);
-    let inputs = Inputs { actuation: vec![] };
+    let inputs = Inputs::NONE;
     let n = 500;
     for _ in 0..n {
-        step(&model, &mut state, &inputs);
+        step(&model, &mut state, &inputs).unwrap();
     }
     // v_k = −g k h, x_n = −g h² n(n+1)/2 exactly for this scheme.
     let z = state.articulations[0].base_pose.translation[2];
@@ -69,7 +69,7 @@ fn joints_never_leave_their_limits() {
     for k in 0..3000 {
         let sign = if (k / 500) % 2 == 0 { 1.0 } else { -1.0 };
         let act = Actuation { force: DVector::from_vec(vec![5.0 * sign, -5.0 * sign]), stiffness: DMatrix::zeros(2, 2), damping: DMatrix::zeros(2, 2) };
-        let report = step(&model, &mut state, &Inputs { actuation: vec![act] });
+        let report = step(&model, &mut state, &Inputs { actuation: &[act] }).unwrap();
         for q in &state.articulations[0].q {
             assert!((-0.5..=0.5).contains(q), "step {k}: {q}");
         }
@@ -96,7 +96,7 @@ fn implicit_coupling_is_stable_for_any_positive_gain() {
                 stiffness[(i, i)] = k;
             }
             let act = Actuation { force, stiffness, damping: DMatrix::zeros(6, 6) };
-            let report = step(&model, &mut state, &Inputs { actuation: vec![act] });
+            let report = step(&model, &mut state, &Inputs { actuation: &[act] }).unwrap();
             assert!(report.fallbacks.is_empty());
         }
         let p = state.articulations[0].base_pose.translation;
@@ -108,17 +108,32 @@ fn implicit_coupling_is_stable_for_any_positive_gain() {
 fn non_finite_inputs_roll_back_and_are_reported() {
     let model = model_of(arm(), Base::Fixed, 1e-3);
     let mut state = State::new(&model, &[]);
-    step(&model, &mut state, &Inputs { actuation: vec![] });
+    step(&model, &mut state, &Inputs::NONE).unwrap();
     let before = state.articulations[0].q.clone();
     let bad = Actuation { force: DVector::from_vec(vec![f64::NAN, 0.0]), stiffness: DMatrix::zeros(2, 2), damping: DMatrix::zeros(2, 2) };
-    let report = step(&model, &mut state, &Inputs { actuation: vec![bad] });
+    let report = step(&model, &mut state, &Inputs { actuation: &[bad] }).unwrap();
     assert_eq!(report.fallbacks.len(), 1);
-    assert!(report.fallbacks[0].reason.contains("actuation") && report.fallbacks[0].reason.contains("not finite"));
+    assert_eq!(report.fallbacks[0].reason, FallbackReason::NonFiniteActuation);
     assert_eq!(state.articulations[0].q, before);
     assert!(state.articulations[0].v.iter().all(|v| *v == 0.0));
     // The world goes on from there.
-    let report = step(&model, &mut state, &Inputs { actuation: vec![] });
+    let report = step(&model, &mut state, &Inputs::NONE).unwrap();
     assert!(report.fallbacks.is_empty());
+}
+
+#[test]
+fn an_actuation_that_does_not_fit_is_refused_before_anything_moves() {
+    let model = model_of(arm(), Base::Fixed, 1e-3);
+    let mut state = State::new(&model, &[]);
+    let before = state.articulations[0].clone();
+    let short = Actuation::zero(1);
+    let err = step(&model, &mut state, &Inputs { actuation: &[short] }).unwrap_err();
+    assert!(matches!(err, InputError::Size { nv: 2, force: 1, .. }), "{err}");
+    assert!(err.to_string().contains("expected 2 and 2 × 2"), "{err}");
+    let err = step(&model, &mut state, &Inputs { actuation: &[Actuation::zero(2), Actuation::zero(2)] }).unwrap_err();
+    assert_eq!(err, InputError::TooMany { given: 2, articulations: 1 });
+    assert_eq!(state.articulations[0], before);
+    assert_eq!(state.time, 0.0);
 }
 
 #[test]
@@ -127,9 +142,9 @@ fn runaway_is_rolled_back() {
     let mut state = State::new(&model, &[Pose::identity()]);
     let mut force = DVector::zeros(6);
     force[0] = 1e12;
-    let report = step(&model, &mut state, &Inputs { actuation: vec![Actuation { force, stiffness: DMatrix::zeros(6, 6), damping: DMatrix::zeros(6, 6) }] });
+    let report = step(&model, &mut state, &Inputs { actuation: &[Actuation { force, stiffness: DMatrix::zeros(6, 6), damping: DMatrix::zeros(6, 6) }] }).unwrap();
     assert_eq!(report.fallbacks.len(), 1, "{report:?}");
-    assert!(report.fallbacks[0].reason.contains("runaway"));
+    assert!(matches!(report.fallbacks[0].reason, FallbackReason::Runaway { .. }), "{}", report.fallbacks[0].reason);
     assert_eq!(state.articulations[0].base_pose, Pose::identity());
 }
 
@@ -143,9 +158,10 @@ fn stepping_is_deterministic() {
         let mut force = DVector::zeros(8);
         force[6] = (k as f64 * 0.01).sin();
         force[3] = 0.01;
-        let inputs = Inputs { actuation: vec![Actuation { force, stiffness: DMatrix::zeros(8, 8), damping: DMatrix::zeros(8, 8) }] };
-        step(&model, &mut a, &inputs);
-        step(&model, &mut b, &inputs);
+        let actuation = [Actuation { force, stiffness: DMatrix::zeros(8, 8), damping: DMatrix::zeros(8, 8) }];
+        let inputs = Inputs { actuation: &actuation };
+        step(&model, &mut a, &inputs).unwrap();
+        step(&model, &mut b, &inputs).unwrap();
     }
     assert_eq!(a.articulations, b.articulations);
 }
@@ -184,7 +200,7 @@ fn a_sphere_rests_on_a_box_with_its_weight_as_contact_force() {
     let mut state = State::new(&model, &[Pose::identity(), Pose::from_translation(Vector3::new(0.2, -0.1, 0.2))]);
     let mut last = None;
     for _ in 0..1500 {
-        last = Some(step(&model, &mut state, &Inputs { actuation: vec![] }));
+        last = Some(step(&model, &mut state, &Inputs::NONE).unwrap());
     }
     let report = last.unwrap();
     let z = state.articulations[1].base_pose.translation[2];
@@ -226,7 +242,7 @@ fn a_solve_stopped_at_its_cap_is_reported_unconverged() {
     let tilted = Pose::from_xyz_rpy(Vector3::new(0.0, 0.0, 0.0215), Vector3::new(0.02, -0.03, 0.0));
     let mut state = State::new(&model, &[Pose::identity(), tilted]);
     state.articulations[1].v[2] = -0.5;
-    let report = step(&model, &mut state, &Inputs { actuation: vec![] });
+    let report = step(&model, &mut state, &Inputs::NONE).unwrap();
     assert!(report.contacts.iter().any(|c| c.force > 0.0), "{:?}", report.contacts);
     assert!(!report.solver.converged && report.solver.residual > 1e-12, "{:?}", report.solver);
     assert!(report.fallbacks.is_empty());
@@ -262,7 +278,7 @@ fn self_collision_stops_a_link_on_its_own_base() {
         let mut state = State::new(&model, &[]);
         let mut last = None;
         for _ in 0..1500 {
-            last = Some(step(&model, &mut state, &Inputs { actuation: vec![] }));
+            last = Some(step(&model, &mut state, &Inputs::NONE).unwrap());
         }
         let angle = state.articulations[0].q[1];
         let report = last.unwrap();

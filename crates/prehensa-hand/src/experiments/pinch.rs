@@ -77,6 +77,9 @@ pub enum PinchError {
     /// The model could not be built.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The step refused its inputs.
+    #[error(transparent)]
+    Inputs(#[from] prehensa_sim::step::InputError),
 }
 
 const MATERIAL: &str = "pulp";
@@ -185,7 +188,7 @@ impl Pinch {
                 }
                 actuation.push(a);
             }
-            let report = step(&model, &mut state, &Inputs { actuation });
+            let report = step(&model, &mut state, &Inputs { actuation: &actuation })?;
             if !report.solver.converged {
                 unconverged_steps += 1;
             }

@@ -6,18 +6,27 @@ use std::collections::BTreeSet;
 use super::volumes::Aabb;
 use crate::multibody::MultiBody;
 
+/// Buffers of the sweep, reused between calls.
+#[derive(Clone, Debug, Default)]
+pub struct SweepScratch {
+    order: Vec<usize>,
+    active: Vec<usize>,
+}
+
 /// Pairs `(i, j)`, `i < j`, whose boxes (grown by `margin`) overlap and that `allowed` accepts,
 /// sorted; `scratch` is reused between calls.
-pub fn sweep_and_prune(boxes: &[Aabb], margin: f64, allowed: impl Fn(usize, usize) -> bool, scratch: &mut Vec<usize>, out: &mut Vec<(usize, usize)>) {
+pub fn sweep_and_prune(boxes: &[Aabb], margin: f64, allowed: impl Fn(usize, usize) -> bool, scratch: &mut SweepScratch, out: &mut Vec<(usize, usize)>) {
     out.clear();
-    scratch.clear();
-    scratch.extend(0..boxes.len());
-    scratch.sort_by(|&a, &b| boxes[a].min[0].total_cmp(&boxes[b].min[0]).then(a.cmp(&b)));
-    let mut active: Vec<usize> = Vec::new();
-    for &i in scratch.iter() {
+    let SweepScratch { order, active } = scratch;
+    order.clear();
+    active.clear();
+    order.extend(0..boxes.len());
+    // Unstable is enough: the index breaks ties (the stable sort would allocate its buffer).
+    order.sort_unstable_by(|&a, &b| boxes[a].min[0].total_cmp(&boxes[b].min[0]).then(a.cmp(&b)));
+    for &i in order.iter() {
         let lo = boxes[i].min[0] - margin;
         active.retain(|&j| boxes[j].max[0] + margin >= lo);
-        for &j in &active {
+        for &j in active.iter() {
             let (a, b) = (i.min(j), i.max(j));
             if boxes[a].inflated(margin).overlaps(&boxes[b]) && allowed(a, b) {
                 out.push((a, b));

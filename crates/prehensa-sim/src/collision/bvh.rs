@@ -12,6 +12,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::volumes::{enclosing_ball, Aabb, Ball};
+use super::stack::InlineStack;
 
 /// A bounding volume a tree can be built of.
 pub trait Volume: Clone + std::fmt::Debug {
@@ -181,7 +182,7 @@ impl<V: Volume> Bvh<V> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut stack = vec![(lower_bound(&self.nodes[0].volume), 0usize)];
+        let mut stack: InlineStack<(f64, usize), 128> = InlineStack::with((lower_bound(&self.nodes[0].volume), 0usize));
         while let Some((lb, i)) = stack.pop() {
             if lb > bound {
                 continue;
@@ -245,7 +246,7 @@ impl<V: Volume> Bvh<V> {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![0usize];
+        let mut stack: InlineStack<usize, 128> = InlineStack::with(0);
         while let Some(i) = stack.pop() {
             let node = &self.nodes[i];
             if !node.volume.overlaps(query) {
@@ -253,7 +254,10 @@ impl<V: Volume> Bvh<V> {
             }
             match node.children {
                 None => out.extend_from_slice(&self.order[node.first..node.first + node.count]),
-                Some((a, b)) => stack.extend([a, b]),
+                Some((a, b)) => {
+                    stack.push(a);
+                    stack.push(b);
+                }
             }
         }
     }

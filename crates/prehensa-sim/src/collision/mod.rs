@@ -8,6 +8,7 @@ pub mod mesh_shape;
 pub mod narrow;
 pub mod rigid;
 pub mod sdf;
+mod stack;
 pub mod trimesh;
 pub mod tritri;
 pub mod volumes;

@@ -81,15 +81,16 @@ impl PadSurface {
     /// Contacts of every node within `margin` of `shape` (placed at `pose`, world frame),
     /// appended to `out`; nodes are culled through the tree against the shape's box (a mesh's
     /// own box).
-    pub fn contacts_with(&self, body: u32, geometry: u32, shape: &Shape, pose: &Pose, shape_box: &Aabb, margin: f64, out: &mut Vec<NodeContact>) {
+    /// `candidates` is scratch, reused between calls.
+    #[allow(clippy::too_many_arguments)]
+    pub fn contacts_with(&self, body: u32, geometry: u32, shape: &Shape, pose: &Pose, shape_box: &Aabb, margin: f64, candidates: &mut Vec<usize>, out: &mut Vec<NodeContact>) {
         if let Shape::Mesh(m) = shape {
             // The contact is the node's against this geometry, whichever triangle is nearest.
-            return self.mesh_contacts(body, geometry, m.mesh(), pose, margin, out);
+            return self.mesh_contacts(body, geometry, m.mesh(), pose, margin, candidates, out);
         }
-        let mut candidates = Vec::new();
-        self.tree.leaves_overlapping(&shape_box.inflated(margin), &mut candidates);
+        self.tree.leaves_overlapping(&shape_box.inflated(margin), candidates);
         candidates.sort_unstable();
-        for k in candidates {
+        for &k in candidates.iter() {
             let p = self.positions[k];
             let (gap, normal) = signed_distance_placed(shape, pose, &p);
             if gap <= margin {
@@ -112,12 +113,12 @@ pub const MESH_DEPTH: f64 = 5e-3;
 impl PadSurface {
     /// Contacts of every node within `margin` of a closed mesh placed at `pose` (nodes already
     /// inside are found down to [`MESH_DEPTH`]), whichever triangle is nearest.
-    fn mesh_contacts(&self, body: u32, geometry: u32, mesh: &TriMesh, pose: &Pose, margin: f64, out: &mut Vec<NodeContact>) {
-        let mut near = Vec::new();
-        self.nodes_in(&mesh.bounds().transformed(pose).inflated(margin), &mut near);
+    #[allow(clippy::too_many_arguments)]
+    fn mesh_contacts(&self, body: u32, geometry: u32, mesh: &TriMesh, pose: &Pose, margin: f64, near: &mut Vec<usize>, out: &mut Vec<NodeContact>) {
+        self.nodes_in(&mesh.bounds().transformed(pose).inflated(margin), near);
         near.sort_unstable();
         let to_mesh = pose.inverse();
-        for k in near {
+        for &k in near.iter() {
             let p = self.positions[k];
             if let Some((gap, point, normal, _)) = mesh.signed_distance(&to_mesh.transform_point(&p), margin.max(0.0) + MESH_DEPTH) {
                 if gap <= margin {
@@ -140,14 +141,13 @@ impl PadSurface {
     /// world at `skin_pose`; every node inside `region` that `keep` accepts and whose sampled
     /// distance (`grid`) may be within `cull` is searched up to `limit` (deep enough to find a
     /// node already inside), and `found(k, gap, point, normal, triangle)` gets it, point and
-    /// normal in the skin's frame.
+    /// normal in the skin's frame. `near` is scratch, reused between calls.
     #[allow(clippy::too_many_arguments)]
-    pub fn near_skin(&self, region: &Aabb, skin_pose: &Pose, skin: &TriMesh, grid: &DistanceGrid, cull: f64, limit: f64, keep: impl Fn(usize) -> bool, mut found: impl FnMut(usize, f64, Vector3<f64>, Vector3<f64>, usize)) {
-        let mut near = Vec::new();
-        self.nodes_in(region, &mut near);
+    pub fn near_skin(&self, region: &Aabb, skin_pose: &Pose, skin: &TriMesh, grid: &DistanceGrid, cull: f64, limit: f64, keep: impl Fn(usize) -> bool, near: &mut Vec<usize>, mut found: impl FnMut(usize, f64, Vector3<f64>, Vector3<f64>, usize)) {
+        self.nodes_in(region, near);
         near.sort_unstable();
         let to_skin = skin_pose.inverse();
-        for k in near.into_iter().filter(|&k| keep(k)) {
+        for k in near.iter().copied().filter(|&k| keep(k)) {
             let local = to_skin.transform_point(&self.positions[k]);
             if grid.lower_bound(&local) > cull {
                 continue;
@@ -180,33 +180,44 @@ pub fn shape_bounds(shape: &Shape, pose: &Pose) -> Aabb {
     Aabb { min: pose.translation - half, max: pose.translation + half }
 }
 
+/// Buffers of [`reduce_contacts`], reused between calls.
+#[derive(Clone, Debug, Default)]
+pub struct ReduceScratch {
+    /// (pad, body, geometry, contact index), sorted: the pairs' contacts grouped.
+    by_pair: Vec<(u32, u32, u32, usize)>,
+    /// (cell, contact index) of one crowded pair, sorted: its contacts grouped by cell.
+    by_cell: Vec<((i64, i64), usize)>,
+    keep: Vec<bool>,
+}
+
 /// Keeps at most one contact per `cell` × `cell` square of the contact plane for each
-/// (pad, body, geometry) pair — the deepest — when a pair has more than `max_per_pair`: a flat
-/// pad on a flat plate keeps its spread, not hundreds of redundant points. Order is kept.
-pub fn reduce_contacts(contacts: &mut Vec<NodeContact>, max_per_pair: usize, cell: f64) {
-    use std::collections::BTreeMap;
-    let mut per_pair: BTreeMap<(u32, u32, u32), Vec<usize>> = BTreeMap::new();
-    for (i, c) in contacts.iter().enumerate() {
-        per_pair.entry((c.id.pad, c.id.body, c.id.geometry)).or_default().push(i);
-    }
-    let mut keep = vec![true; contacts.len()];
-    for idx in per_pair.values() {
-        if idx.len() <= max_per_pair {
+/// (pad, body, geometry) pair — the deepest, the first of equals — when a pair has more than
+/// `max_per_pair`: a flat pad on a flat plate keeps its spread, not hundreds of redundant
+/// points. Order is kept.
+pub fn reduce_contacts(contacts: &mut Vec<NodeContact>, max_per_pair: usize, cell: f64, scratch: &mut ReduceScratch) {
+    let ReduceScratch { by_pair, by_cell, keep } = scratch;
+    by_pair.clear();
+    by_pair.extend(contacts.iter().enumerate().map(|(i, c)| (c.id.pad, c.id.body, c.id.geometry, i)));
+    by_pair.sort_unstable();
+    keep.clear();
+    keep.resize(contacts.len(), true);
+    for group in by_pair.chunk_by(|x, y| (x.0, x.1, x.2) == (y.0, y.1, y.2)) {
+        if group.len() <= max_per_pair {
             continue;
         }
-        let mut best: BTreeMap<(i64, i64), usize> = BTreeMap::new();
-        for &i in idx {
-            let c = &contacts[i];
-            let (t1, t2) = tangents(&contacts[idx[0]].normal);
-            let key = ((c.point.dot(&t1) / cell).floor() as i64, (c.point.dot(&t2) / cell).floor() as i64);
-            let slot = best.entry(key).or_insert(i);
-            if contacts[i].gap < contacts[*slot].gap {
-                *slot = i;
+        let (t1, t2) = tangents(&contacts[group[0].3].normal);
+        by_cell.clear();
+        by_cell.extend(group.iter().map(|&(.., i)| {
+            let p = contacts[i].point;
+            (((p.dot(&t1) / cell).floor() as i64, (p.dot(&t2) / cell).floor() as i64), i)
+        }));
+        by_cell.sort_unstable();
+        for same_cell in by_cell.chunk_by(|x, y| x.0 == y.0) {
+            // Indices ascend within a cell: the first of the deepest wins.
+            let best = same_cell.iter().map(|&(_, i)| i).fold(same_cell[0].1, |b, i| if contacts[i].gap < contacts[b].gap { i } else { b });
+            for &(_, i) in same_cell {
+                keep[i] = i == best;
             }
-        }
-        let chosen: std::collections::BTreeSet<usize> = best.into_values().collect();
-        for &i in idx {
-            keep[i] = chosen.contains(&i);
         }
     }
     let mut k = 0;

@@ -3,7 +3,10 @@
 
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::math::{Mat3 as PMat3, Pose3 as PPose, Rot3 as PRot, Vector as PVec};
-use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
+use parry3d_f64::query::epa::EPA;
+use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+use parry3d_f64::query::{ContactManifold, ContactManifoldsWorkspace, DefaultQueryDispatcher, PersistentQueryDispatcher, TrackedContact};
+use parry3d_f64::shape::{PackedFeatureId, PolygonalFeature, PolygonalFeatureMap};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace, SharedShape};
 
 use crate::multibody::Shape;
@@ -53,44 +56,112 @@ fn to_parry_shape(shape: &Shape) -> SharedShape {
     }
 }
 
-fn parry_pose(shape: &Shape, pose: &Pose) -> PPose {
-    match shape {
-        Shape::Cylinder { .. } => to_parry_pose(&pose.compose(&cylinder_frame())),
-        _ => to_parry_pose(pose),
+/// A shape converted for parry once, when the model is built (an `Arc`: clones share it),
+/// then placed by pose every step.
+#[derive(Clone)]
+pub struct ParryShape {
+    shape: SharedShape,
+    /// A cylinder: ours runs along x, parry's along y.
+    cylinder: bool,
+    /// A composite (triangle mesh): its manifolds are per triangle.
+    composite: bool,
+}
+
+impl std::fmt::Debug for ParryShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ParryShape({:?})", self.shape.shape_type())
     }
 }
 
-/// A shape placed in the world, converted once for parry (a shape in several pairs of a step is
-/// converted once, not per pair).
-pub struct PlacedParry {
-    shape: SharedShape,
+impl ParryShape {
+    /// Converts a shape.
+    pub fn new(shape: &Shape) -> ParryShape {
+        let shared = to_parry_shape(shape);
+        let composite = shared.as_composite_shape().is_some();
+        ParryShape { shape: shared, cylinder: matches!(shape, Shape::Cylinder { .. }), composite }
+    }
+
+    /// The shape at `pose` (world frame).
+    pub fn at(&self, pose: &Pose) -> PlacedParry<'_> {
+        let pose = if self.cylinder { to_parry_pose(&pose.compose(&cylinder_frame())) } else { to_parry_pose(pose) };
+        PlacedParry { shape: self, pose }
+    }
+}
+
+/// A converted shape placed in the world.
+#[derive(Clone, Copy)]
+pub struct PlacedParry<'a> {
+    shape: &'a ParryShape,
     pose: PPose,
 }
 
-impl PlacedParry {
-    /// Converts a placed shape.
-    pub fn new(shape: &Shape, pose: &Pose) -> PlacedParry {
-        PlacedParry { shape: to_parry_shape(shape), pose: parry_pose(shape, pose) }
+/// parry's manifold buffers and penetration solver, reused from pair to pair so that convex
+/// pairs allocate nothing.
+#[derive(Default)]
+pub struct RigidScratch {
+    manifolds: Vec<ContactManifold<(), ()>>,
+    workspace: Option<ContactManifoldsWorkspace>,
+    epa: EPA,
+}
+
+impl std::fmt::Debug for RigidScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "RigidScratch({} manifolds)", self.manifolds.len())
+    }
+}
+
+impl Clone for RigidScratch {
+    /// Scratch holds no result: a clone starts empty.
+    fn clone(&self) -> Self {
+        RigidScratch::default()
     }
 }
 
 /// Appends the contacts of two placed shapes closer than `margin` to `out`; returns whether
 /// parry supports the pair (two half-spaces, for one, it does not).
 pub fn rigid_contacts(a: (&Shape, &Pose), b: (&Shape, &Pose), margin: f64, out: &mut Vec<RigidContact>) -> bool {
-    rigid_contacts_placed(&PlacedParry::new(a.0, a.1), &PlacedParry::new(b.0, b.1), margin, out)
+    let (sa, sb) = (ParryShape::new(a.0), ParryShape::new(b.0));
+    rigid_contacts_placed(&sa.at(a.1), &sb.at(b.1), margin, &mut RigidScratch::default(), out)
 }
 
-/// [`rigid_contacts`] on shapes already converted.
-pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, out: &mut Vec<RigidContact>) -> bool {
+/// [`rigid_contacts`] on shapes already converted. Each call is computed afresh (parry's
+/// persistent manifold updates are not used, so a pair's contacts depend only on its poses);
+/// `scratch` only lends its memory.
+pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, scratch: &mut RigidScratch, out: &mut Vec<RigidContact>) -> bool {
     let (pa, pb) = (a.pose, b.pose);
-    let (ga, gb) = (&*a.shape, &*b.shape);
+    let (ga, gb) = (&*a.shape.shape, &*b.shape.shape);
     let pos12 = pa.inv_mul(&pb);
-    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
-    let mut workspace = None;
-    if DefaultQueryDispatcher.contact_manifolds(&pos12, ga, gb, margin, &mut manifolds, &mut workspace).is_err() {
+    let RigidScratch { manifolds, workspace, .. } = scratch;
+    if a.shape.composite || b.shape.composite {
+        // Per-triangle manifolds live in parry's workspace: start it afresh.
+        manifolds.clear();
+        *workspace = None;
+    } else {
+        // Convex pairs use one manifold: reset it, keeping its points' memory.
+        manifolds.truncate(1);
+        if let Some(m) = manifolds.first_mut() {
+            let mut points = std::mem::take(&mut m.points);
+            points.clear();
+            *m = ContactManifold::new();
+            m.points = points;
+        }
+    }
+    let general_convex = |x: &dyn parry3d_f64::shape::Shape, y: &dyn parry3d_f64::shape::Shape| {
+        use parry3d_f64::shape::ShapeType::{Ball, Capsule, Cuboid, HalfSpace, Triangle};
+        // The pairs parry's dispatcher sends to its own closed forms (no penetration solver).
+        let special = matches!((x.shape_type(), y.shape_type()), (Ball, _) | (_, Ball) | (Cuboid, Cuboid) | (Capsule, Capsule) | (Triangle, Cuboid) | (Cuboid, Triangle) | (HalfSpace, _) | (_, HalfSpace));
+        !special && x.as_polygonal_feature_map().is_some() && y.as_polygonal_feature_map().is_some()
+    };
+    if !a.shape.composite && !b.shape.composite && general_convex(ga, gb) {
+        if manifolds.is_empty() {
+            manifolds.push(ContactManifold::new());
+        }
+        let (Some((pfm1, r1)), Some((pfm2, r2))) = (ga.as_polygonal_feature_map(), gb.as_polygonal_feature_map()) else { return false };
+        polygonal_manifold(&pos12, (pfm1, r1), (pfm2, r2), margin, &mut scratch.epa, &mut manifolds[0]);
+    } else if DefaultQueryDispatcher.contact_manifolds(&pos12, ga, gb, margin, manifolds, workspace).is_err() {
         return false;
     }
-    for m in &manifolds {
+    for m in scratch.manifolds.iter() {
         // local_n1 points out of `a`, towards `b`.
         let normal = -from_parry(pa.transform_vector(m.local_n1));
         for c in &m.points {
@@ -107,6 +178,37 @@ pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, out:
         }
     }
     true
+}
+
+/// The manifold of two general convex shapes with polygonal features (a capsule on a cylinder,
+/// a box on a cylinder), computed afresh: GJK for the closest points, EPA (its buffers reused,
+/// where parry's dispatcher makes a new one per call) when they overlap, then the two support
+/// features clipped against each other, plus the closest pair itself, radii added — the same
+/// construction as parry's `contact_manifold_pfm_pfm` without its persistence.
+fn polygonal_manifold(pos12: &PPose, (pfm1, r1): (&dyn PolygonalFeatureMap, f64), (pfm2, r2): (&dyn PolygonalFeatureMap, f64), prediction: f64, epa: &mut EPA, manifold: &mut ContactManifold<(), ()>) {
+    let dir = pos12.translation.try_normalize().unwrap_or(PVec::X);
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(pos12, pfm1, pfm2, dir));
+    let closest = match gjk::closest_points(pos12, pfm1, pfm2, prediction + r1 + r2, true, &mut simplex) {
+        GJKResult::ClosestPoints(p1, p2, n) => Some((p1, p2, n)),
+        GJKResult::Intersection => epa.closest_points(pos12, pfm1, pfm2, &simplex),
+        _ => None,
+    };
+    let Some((p1, p2_in_1, n1)) = closest else { return };
+    let n2 = pos12.rotation.inverse() * -n1;
+    let (mut f1, mut f2) = (PolygonalFeature::default(), PolygonalFeature::default());
+    let p2 = pos12.inverse_transform_point(p2_in_1);
+    pfm1.local_support_feature_toward(n1, p1, &mut f1);
+    pfm2.local_support_feature_toward(n2, p2, &mut f2);
+    PolygonalFeature::contacts(pos12, &pos12.inverse(), n1, n2, &f1, &f2, manifold, false);
+    manifold.points.push(TrackedContact::new(p1, p2, PackedFeatureId::UNKNOWN, PackedFeatureId::UNKNOWN, (p2_in_1 - p1).dot(n1)));
+    for c in &mut manifold.points {
+        c.local_p1 += n1 * r1;
+        c.local_p2 += n2 * r2;
+        c.dist -= r1 + r2;
+    }
+    manifold.local_n1 = n1;
+    manifold.local_n2 = n2;
 }
 
 #[cfg(test)]

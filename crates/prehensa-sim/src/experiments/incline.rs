@@ -7,7 +7,7 @@ use crate::dynamics::Base;
 use crate::friction::{FrictionCoefficients, FrictionTable};
 use crate::multibody::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Shape};
 use crate::se3::{rotation_about_axis, Pose};
-use crate::step::{step, Inputs};
+use crate::step::{step_into, InputError, Inputs, StepReport};
 use crate::world::{ArticulationModel, Model, ModelError, State, StepOptions};
 
 /// Settings of the incline experiment.
@@ -34,6 +34,9 @@ pub enum InclineError {
     /// The model could not be built.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The step refused its inputs.
+    #[error(transparent)]
+    Inputs(#[from] InputError),
 }
 
 /// What the block did.
@@ -107,9 +110,9 @@ impl Incline {
         let mut position = Vec::with_capacity(steps);
         let mut max_penetration: f64 = 0.0;
         let mut converged = true;
-        let inputs = Inputs { actuation: vec![] };
+        let mut report = StepReport::default();
         for _ in 0..steps {
-            let report = step(&model, &mut state, &inputs);
+            step_into(&model, &mut state, &Inputs::NONE, &mut report)?;
             converged &= report.solver.converged;
             let p = state.articulations[1].base_pose.translation;
             time.push(state.time);

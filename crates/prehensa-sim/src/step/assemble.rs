@@ -7,31 +7,35 @@
 //! `(C_s P − h δ⁻) / (h (h + α))`: the compliance term becomes `C_s / (h (h + α))`. Contacts on one
 //! pad are coupled through the off-diagonal blocks of its compliance.
 
-use nalgebra::{Matrix3, Matrix3x6, Matrix6xX, MatrixXx3, MatrixXx6, Vector3};
+use nalgebra::{Matrix3, Matrix3x6, Vector3};
 
 use super::collide::{ContactPoint, Poses};
-use super::VelocitySystem;
+use super::workspace::VelocitySystem;
 use crate::dynamics::Base;
 use crate::friction::FrictionCoefficients;
-use crate::kinematics::point_jacobian;
-use crate::se3::skew;
-use crate::world::{Model, State};
+use crate::se3::{skew, Pose};
+use crate::world::{ArticulationState, Model, State};
 
-/// One articulation's share of a contact: `u += Jᵀᵀ v`, and `v += R P` for an impulse `P`.
+/// One articulation's share of a contact: `u += J v` over the touched coordinates, and
+/// `v += R P` for an impulse `P`.
+#[derive(Clone, Debug, Default)]
 pub(crate) struct ContactPart {
     pub articulation: usize,
-    /// nv × 3: the transposed contact Jacobian (each column one row of `J`, contiguous).
-    pub jacobian_t: MatrixXx3<f64>,
-    /// nv × 3: `A⁻¹ Jᵀ`.
-    pub response: MatrixXx3<f64>,
     /// The generalised coordinates the contact's Jacobian touches (a finger contact: the free
-    /// root and that finger's chain only), for `J v` without the zeros.
+    /// root and that finger's chain only), ascending, for `J v` without the zeros.
     pub touched: Vec<usize>,
+    /// The Jacobian's columns at the touched coordinates: `jacobian[t]` is column `touched[t]`.
+    pub jacobian: Vec<[f64; 3]>,
+    /// `A⁻¹ Jᵀ`, nv × 3 column-major (column `c` at `c · nv`).
+    pub response: Vec<f64>,
 }
 
 /// A contact ready for the solve.
+#[derive(Clone, Debug, Default)]
 pub(crate) struct ContactBlock {
-    pub parts: Vec<ContactPart>,
+    /// One part per moving side (the first `sides`).
+    pub parts: [ContactPart; 2],
+    pub sides: usize,
     /// Diagonal Delassus block, contact frame.
     pub w: Matrix3<f64>,
     /// Velocity terms independent of the impulses (a pad node's previous deformation relaxing).
@@ -48,6 +52,13 @@ pub(crate) struct ContactBlock {
     pub friction: FrictionCoefficients,
 }
 
+impl ContactBlock {
+    /// The moving sides' parts.
+    pub fn parts(&self) -> &[ContactPart] {
+        &self.parts[..self.sides]
+    }
+}
+
 /// Below this tangential speed at the start of a step a contact counts as sticking, m/s.
 const STICK_SPEED: f64 = 1e-5;
 
@@ -55,32 +66,113 @@ const STICK_SPEED: f64 = 1e-5;
 /// `J6` (6 × nv) gives the world velocity `(v_origin; ω)` of the body frame's origin, and
 /// `R6 = A⁻¹ J6ᵀ`. A contact at `p` then has `J = X J6` and `A⁻¹ Jᵀ = R6 Xᵀ` with the 3 × 6
 /// `X = Fᵀ [I  −[p − o]×]`: one factor solve per body, not per contact.
+#[derive(Clone, Debug, Default)]
 struct BodyMap {
     key: (usize, usize),
     origin: Vector3<f64>,
-    j6: Matrix6xX<f64>,
-    r6: MatrixXx6<f64>,
+    /// The coordinates `J6` touches, ascending.
+    chain: Vec<usize>,
+    /// `J6` at the chain's coordinates: `j6[t]` is column `chain[t]`, rows `(v; ω)`.
+    j6: Vec<[f64; 6]>,
+    /// `R6`, nv × 6 column-major.
+    r6: Vec<f64>,
 }
 
-fn body_map(model: &Model, state: &State, poses: &Poses, systems: &[VelocitySystem], a: usize, body: usize) -> BodyMap {
+/// The assembly stage's buffers: pools of body maps and blocks, the first `live` of each in use.
+#[derive(Clone, Debug)]
+pub(crate) struct AssemblyWork {
+    maps: Vec<BodyMap>,
+    live_maps: usize,
+    pub blocks: Vec<ContactBlock>,
+    pub live_blocks: usize,
+    /// (pad, free index, contact, sign) of every contact end on a free pad node.
+    ends: Vec<(usize, usize, usize, i8)>,
+    to_contact: Vec<Matrix3<f64>>,
+    /// Largest articulation, for sizing pooled buffers once.
+    max_nv: usize,
+}
+
+impl AssemblyWork {
+    pub fn new(model: &Model) -> AssemblyWork {
+        AssemblyWork { maps: Vec::new(), live_maps: 0, blocks: Vec::new(), live_blocks: 0, ends: Vec::new(), to_contact: Vec::new(), max_nv: model.articulations.iter().map(|a| a.nv()).max().unwrap_or(0) }
+    }
+
+    /// The blocks in use.
+    pub fn live(&mut self) -> &mut [ContactBlock] {
+        &mut self.blocks[..self.live_blocks]
+    }
+}
+
+/// Grows a pool by half its size at least (so that a slowly growing contact set reallocates
+/// rarely), each new entry's buffers reserved for the largest articulation.
+fn grow<T>(pool: &mut Vec<T>, needed: usize, make: impl Fn() -> T) {
+    if needed > pool.len() {
+        let target = needed.max(pool.len() + pool.len() / 2).max(8);
+        pool.extend((pool.len()..target).map(|_| make()));
+    }
+}
+
+fn new_block(max_nv: usize) -> ContactBlock {
+    let part = || ContactPart { articulation: 0, touched: Vec::with_capacity(max_nv), jacobian: Vec::with_capacity(max_nv), response: Vec::with_capacity(3 * max_nv) };
+    ContactBlock { parts: [part(), part()], couplings: Vec::with_capacity(8), ..Default::default() }
+}
+
+fn body_map(model: &Model, state: &ArticulationState, poses: &Poses, system: &VelocitySystem, a: usize, body: usize, map: &mut BodyMap) {
     let art = &model.articulations[a];
-    let st = &state.articulations[a];
     let kin = &poses.kinematics[a];
     let nb = art.base.dof();
-    let r0 = st.base_pose.rotation;
+    let nv = art.nv();
+    let r0 = state.base_pose.rotation;
     let origin_root = kin.poses[body].translation;
-    let joints = point_jacobian(&art.body, kin, body, &Vector3::zeros());
-    let mut j6 = Matrix6xX::zeros(art.nv());
+    map.key = (a, body);
+    map.origin = poses.world[a][body].translation;
+    map.chain.clear();
+    map.j6.clear();
     if art.base == Base::Free {
-        j6.fixed_view_mut::<3, 3>(0, 0).copy_from(&r0);
-        j6.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r0 * skew(&origin_root)));
-        j6.fixed_view_mut::<3, 3>(3, 3).copy_from(&r0);
+        // (v; ω) of the origin from the root's twist (linear; angular) in its own frame.
+        let coupling = -r0 * skew(&origin_root);
+        for k in 0..6 {
+            let mut col = [0.0; 6];
+            for r in 0..3 {
+                if k < 3 {
+                    col[r] = r0[(r, k)];
+                } else {
+                    col[r] = coupling[(r, k - 3)];
+                    col[3 + r] = r0[(r, k - 3)];
+                }
+            }
+            map.chain.push(k);
+            map.j6.push(col);
+        }
     }
-    let dof = art.body.dof();
-    j6.view_mut((0, nb), (3, dof)).copy_from(&(r0 * joints.rows(0, 3)));
-    j6.view_mut((3, nb), (3, dof)).copy_from(&(r0 * joints.rows(3, 3)));
-    let r6 = systems[a].factor.solve(&j6.transpose());
-    BodyMap { key: (a, body), origin: poses.world[a][body].translation, j6, r6 }
+    // The joints from the body up to the root: the spatial Jacobian's column
+    // `Ad_{before} T̂_d`, moved to the body's origin and turned into world axes.
+    let first_joint = map.chain.len();
+    let twists = art.body.space_twists();
+    let mut b = Some(body);
+    while let Some(i) = b {
+        let parent = art.body.bodies()[i].parent;
+        if let Some(d) = art.body.dof_of_body(i) {
+            let before = parent.map(|p| kin.products[p]).unwrap_or_else(Pose::identity);
+            let s = before.adjoint_apply(&twists[d]);
+            let w = Vector3::new(s[3], s[4], s[5]);
+            let v = r0 * (Vector3::new(s[0], s[1], s[2]) + w.cross(&origin_root));
+            let w = r0 * w;
+            map.chain.push(nb + d);
+            map.j6.push([v[0], v[1], v[2], w[0], w[1], w[2]]);
+        }
+        b = parent;
+    }
+    map.chain[first_joint..].reverse();
+    map.j6[first_joint..].reverse();
+    map.r6.clear();
+    map.r6.resize(6 * nv, 0.0);
+    for (t, &k) in map.chain.iter().enumerate() {
+        for r in 0..6 {
+            map.r6[r * nv + k] = map.j6[t][r];
+        }
+    }
+    system.factor.solve_columns(&mut map.r6);
 }
 
 /// Columns: normal, first tangent, second tangent (world frame).
@@ -88,87 +180,129 @@ fn frame(c: &ContactPoint) -> Matrix3<f64> {
     Matrix3::from_columns(&[c.normal, c.tangents.0, c.tangents.1])
 }
 
-/// Builds the blocks of this step's contacts.
-pub(crate) fn assemble(model: &Model, state: &State, poses: &Poses, systems: &[VelocitySystem], contacts: &[ContactPoint]) -> Vec<ContactBlock> {
+/// The assembly stage: the blocks of this step's contacts, their pad couplings, and the warm
+/// start (last step's impulse of the same contact, kept inside this step's cone) applied.
+pub(crate) fn stage(model: &Model, state: &mut State) {
+    let State { articulations, pads, work, warm_start, .. } = state;
     let h = model.options.timestep;
     let beta = model.options.contact.penetration_correction;
-    let mut maps: Vec<BodyMap> = Vec::new();
-    let mut blocks = Vec::with_capacity(contacts.len());
-    for c in contacts {
+    let contacts = &work.contacts;
+    let aw = &mut work.assembly;
+    aw.live_maps = 0;
+    grow(&mut aw.blocks, contacts.len(), || new_block(aw.max_nv));
+    aw.live_blocks = contacts.len();
+    for (i, c) in contacts.iter().enumerate() {
         let f = frame(c);
-        let mut parts = Vec::with_capacity(2);
+        let block = &mut aw.blocks[i];
+        block.sides = 0;
         for (side, sign, point) in [(c.a, 1.0, &c.point_a), (c.b, -1.0, &c.point_b)] {
-            if model.articulations[side.0].nv() == 0 {
+            let nv = model.articulations[side.0].nv();
+            if nv == 0 {
                 continue;
             }
-            let m = match maps.iter().position(|m| m.key == side) {
-                Some(i) => &maps[i],
+            let m = match aw.maps[..aw.live_maps].iter().position(|m| m.key == side) {
+                Some(k) => k,
                 None => {
-                    maps.push(body_map(model, state, poses, systems, side.0, side.1));
-                    maps.last().expect("just pushed")
+                    let k = aw.live_maps;
+                    if k == aw.maps.len() {
+                        aw.maps.push(BodyMap::default());
+                    }
+                    body_map(model, &articulations[side.0], &work.poses, &work.systems[side.0], side.0, side.1, &mut aw.maps[k]);
+                    aw.live_maps += 1;
+                    k
                 }
             };
+            let m = &aw.maps[m];
             let mut x = Matrix3x6::zeros();
             x.fixed_view_mut::<3, 3>(0, 0).copy_from(&(f.transpose() * sign));
             x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-f.transpose() * skew(&(point - m.origin)) * sign));
-            let jacobian_t = m.j6.transpose() * x.transpose();
-            let response = &m.r6 * x.transpose();
-            let touched = (0..jacobian_t.nrows()).filter(|&r| jacobian_t.row(r).iter().any(|x| *x != 0.0)).collect();
-            parts.push(ContactPart { articulation: side.0, jacobian_t, response, touched });
+            let part = &mut block.parts[block.sides];
+            block.sides += 1;
+            part.articulation = side.0;
+            part.touched.clone_from(&m.chain);
+            part.jacobian.clear();
+            part.jacobian.extend(m.j6.iter().map(|col| std::array::from_fn(|c| (0..6).map(|r| x[(c, r)] * col[r]).sum())));
+            part.response.clear();
+            part.response.resize(3 * nv, 0.0);
+            for c in 0..3 {
+                for r in 0..6 {
+                    let xr = x[(c, r)];
+                    if xr != 0.0 {
+                        for (out, r6) in part.response[c * nv..(c + 1) * nv].iter_mut().zip(&m.r6[r * nv..(r + 1) * nv]) {
+                            *out += xr * r6;
+                        }
+                    }
+                }
+            }
         }
         let mut w = Matrix3::zeros();
-        for p in &parts {
-            w += p.jacobian_t.transpose() * &p.response;
+        let mut sliding_speed = Vector3::<f64>::zeros();
+        for p in block.parts() {
+            let nv = model.articulations[p.articulation].nv();
+            let v = &articulations[p.articulation].v;
+            for (t, &k) in p.touched.iter().enumerate() {
+                for r in 0..3 {
+                    for c in 0..3 {
+                        w[(r, c)] += p.jacobian[t][r] * p.response[c * nv + k];
+                    }
+                    sliding_speed[r] += p.jacobian[t][r] * v[k];
+                }
+            }
         }
         let mut offset = Vector3::zeros();
         let mut pad_self = Matrix3::zeros();
         for (pad, k, sign) in c.pad_ends() {
             let pm = &model.pads[pad];
-            let rotation = poses.world[pm.articulation][pm.body].rotation;
+            let rotation = work.poses.world[pm.articulation][pm.body].rotation;
             // The node moves by (δ⁺ − δ⁻)/h over the step; its δ⁻ part is known now. On side b the
             // node feels −P and counts negatively in the relative velocity: the signs cancel in
             // the compliance term and flip the known part.
             let alpha = pm.damping_time;
-            offset -= (f.transpose() * rotation * state.pads[pad].displacement[k]) * (sign / (h + alpha));
+            offset -= (f.transpose() * rotation * pads[pad].displacement[k]) * (sign / (h + alpha));
             if let Some(i) = pm.free_index[k] {
                 let to_contact = f.transpose() * rotation;
                 pad_self += to_contact * pm.block(i, i) * to_contact.transpose() / (h * (h + alpha));
             }
         }
         w += pad_self;
-        let bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
+        block.bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
         // Stick–slip (annex A.2): a contact at rest at the start of the step obeys Coulomb with
         // the static coefficient for the whole step, a sliding one with the dynamic coefficient.
         // One coefficient per contact and step keeps the step's problem a single Coulomb law
         // (deciding per Gauss–Seidel visit would let a sticking assembly slip at μ_d).
-        let mut sliding_speed = Vector3::zeros();
-        for p in &parts {
-            sliding_speed += p.jacobian_t.transpose() * &state.articulations[p.articulation].v;
-        }
         let at_rest = sliding_speed[1].hypot(sliding_speed[2]) < STICK_SPEED;
-        let friction = FrictionCoefficients::same(if at_rest { c.friction.static_mu } else { c.friction.dynamic_mu });
-        blocks.push(ContactBlock { parts, w, offset, bound, couplings: Vec::new(), pad_velocity: Vector3::zeros(), pad_self, friction });
+        block.friction = FrictionCoefficients::same(if at_rest { c.friction.static_mu } else { c.friction.dynamic_mu });
+        block.w = w;
+        block.offset = offset;
+        block.couplings.clear();
+        block.pad_velocity = Vector3::zeros();
+        block.pad_self = pad_self;
     }
-    couple_pad_contacts(model, poses, contacts, &mut blocks);
-    blocks
+    couple_pad_contacts(model, &work.poses, contacts, aw);
+    work.impulse.clear();
+    work.impulse.extend(contacts.iter().map(|c| match warm_start.binary_search_by(|(k, _)| k.cmp(&c.key)) {
+        Ok(i) => super::coulomb::project_on_cone(&warm_start[i].1, c.friction.static_mu),
+        Err(_) => Vector3::zeros(),
+    }));
+    work.status.clear();
+    work.status.resize(contacts.len(), super::coulomb::ContactStatus::Open);
+    super::solve::warm_start(&mut aw.blocks[..aw.live_blocks], &work.impulse, &mut work.systems);
 }
 
 /// Off-diagonal pad-compliance blocks between contacts on the same pad's free nodes (a pad–pad
 /// contact has an end on each pad, with the sign of its side).
-fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], blocks: &mut [ContactBlock]) {
+fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], aw: &mut AssemblyWork) {
     let h = model.options.timestep;
-    // (pad, free index, contact, sign) for every contact end on a free pad node, grouped by pad.
-    let mut ends: Vec<(usize, usize, usize, i8)> = contacts
-        .iter()
-        .enumerate()
-        .flat_map(|(i, c)| c.pad_ends().filter_map(move |(p, k, sign)| model.pads[p].free_index[k].map(|free| (p, free, i, sign as i8))))
-        .collect();
+    let AssemblyWork { ends, to_contact, blocks, .. } = aw;
+    ends.clear();
+    ends.extend(contacts.iter().enumerate().flat_map(|(i, c)| c.pad_ends().filter_map(move |(p, k, sign)| model.pads[p].free_index[k].map(|free| (p, free, i, sign as i8)))));
     ends.sort_unstable();
     for group in ends.chunk_by(|x, y| x.0 == y.0) {
         let pm = &model.pads[group[0].0];
         let scale = 1.0 / (h * (h + pm.damping_time));
         let rotation = poses.world[pm.articulation][pm.body].rotation;
-        let to_contact: Vec<Matrix3<f64>> = group.iter().map(|&(_, _, i, _)| frame(&contacts[i]).transpose() * rotation).collect();
+        to_contact.clear();
+        to_contact.extend(group.iter().map(|&(_, _, i, _)| frame(&contacts[i]).transpose() * rotation));
         for (x, &(_, fi, i, si)) in group.iter().enumerate() {
             for (y, &(_, fj, j, sj)) in group.iter().enumerate() {
                 if i != j {

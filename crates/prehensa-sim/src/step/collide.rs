@@ -7,15 +7,14 @@
 use nalgebra::Vector3;
 
 use super::ContactKey;
-use crate::collision::broad::sweep_and_prune;
-use crate::collision::narrow::{reduce_contacts, shape_bounds, NodeContact, MESH_DEPTH};
-use crate::collision::rigid::{rigid_contacts_placed, PlacedParry, RigidContact};
+use crate::collision::broad::{sweep_and_prune, SweepScratch};
+use crate::collision::narrow::{reduce_contacts, shape_bounds, NodeContact, ReduceScratch, MESH_DEPTH};
+use crate::collision::rigid::{rigid_contacts_placed, RigidContact, RigidScratch};
 use crate::collision::{tangents, Aabb};
 use crate::friction::FrictionCoefficients;
 use crate::kinematics::{forward_kinematics_into, KinematicsState};
-use crate::multibody::Shape;
 use crate::se3::Pose;
-use crate::world::{ContactOptions, Model, State};
+use crate::world::{ContactOptions, Model, PadState, State};
 
 impl ContactPoint {
     /// The contact as reported, with its force (N: normal, then along the two tangents).
@@ -43,7 +42,7 @@ impl ContactPoint {
 }
 
 /// A contact found this step, before its impulse is known.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct ContactPoint {
     pub key: ContactKey,
     /// (articulation, body) of the first side (the pad's, for a pad contact).
@@ -66,18 +65,20 @@ pub(crate) struct ContactPoint {
 }
 
 /// One rigid shape placed in the world this step.
-pub(crate) struct Placed<'a> {
+#[derive(Clone, Debug)]
+pub(crate) struct Placed {
     pub articulation: usize,
     pub body: usize,
     /// Index among the articulation's geometries (bodies in order, then their geometries).
     pub geometry: usize,
-    pub shape: &'a Shape,
-    pub material: &'a str,
+    /// Index among the model's geometries.
+    pub slot: usize,
     pub pose: Pose,
     pub bounds: Aabb,
 }
 
 /// Body poses and kinematics of every articulation at the start of the step.
+#[derive(Clone, Debug)]
 pub(crate) struct Poses {
     /// World pose of each body, per articulation.
     pub world: Vec<Vec<Pose>>,
@@ -85,56 +86,98 @@ pub(crate) struct Poses {
     pub kinematics: Vec<KinematicsState>,
 }
 
-pub(crate) fn body_poses(model: &Model, state: &State) -> Poses {
-    let mut world = Vec::with_capacity(model.articulations.len());
-    let mut kinematics = Vec::with_capacity(model.articulations.len());
-    for (art, st) in model.articulations.iter().zip(&state.articulations) {
-        let mut ks = KinematicsState::new(&art.body);
-        forward_kinematics_into(&art.body, &st.q, &mut ks);
-        world.push(ks.poses.iter().map(|p| st.base_pose.compose(p)).collect());
-        kinematics.push(ks);
-    }
-    Poses { world, kinematics }
-}
-
-pub(crate) fn placed_shapes<'a>(model: &'a Model, poses: &Poses) -> Vec<Placed<'a>> {
-    let mut out = Vec::new();
-    for (a, art) in model.articulations.iter().enumerate() {
-        let mut geometry = 0;
-        for (b, body) in art.body.bodies().iter().enumerate() {
-            for g in &body.geometries {
-                let pose = poses.world[a][b].compose(&g.pose);
-                out.push(Placed { articulation: a, body: b, geometry, shape: &g.shape, material: &g.material, bounds: shape_bounds(&g.shape, &pose), pose });
-                geometry += 1;
-            }
+impl Poses {
+    pub fn new(model: &Model) -> Poses {
+        Poses {
+            world: model.articulations.iter().map(|a| vec![Pose::identity(); a.body.bodies().len()]).collect(),
+            kinematics: model.articulations.iter().map(|a| KinematicsState::new(&a.body)).collect(),
         }
     }
-    out
 }
 
-/// Moves every pad's surface to its body's pose and its current deformation.
-pub(crate) fn update_pads(model: &Model, state: &mut State, poses: &Poses) {
-    let mut world = Vec::new();
-    for (pad, ps) in model.pads.iter().zip(state.pads.iter_mut()) {
-        let pose = poses.world[pad.articulation][pad.body];
-        world.clear();
-        world.extend(pad.rest.iter().zip(&ps.displacement).map(|(r, d)| pose.transform_point(&(r + d))));
-        ps.surface.update(&world);
+/// The collision stage's buffers.
+#[derive(Clone, Debug)]
+pub(crate) struct CollisionWork {
+    pub shapes: Vec<Placed>,
+    /// The shapes' boxes, then the pads'.
+    boxes: Vec<Aabb>,
+    sweep: SweepScratch,
+    pairs: Vec<(usize, usize)>,
+    rigid: Vec<RigidContact>,
+    parry: RigidScratch,
+    nodes: Vec<NodeContact>,
+    candidates: Vec<usize>,
+    reduce: ReduceScratch,
+    /// (pad, shape) pairs of the broad phase, sorted by pad.
+    near: Vec<(usize, usize)>,
+    pad_pairs: Vec<(usize, usize)>,
+    /// A pad's surface in the world.
+    pad_world: Vec<Vector3<f64>>,
+}
+
+impl CollisionWork {
+    pub fn new(model: &Model) -> CollisionWork {
+        CollisionWork {
+            shapes: Vec::with_capacity(model.geometries.len()),
+            boxes: Vec::with_capacity(model.geometries.len() + model.pads.len()),
+            sweep: SweepScratch::default(),
+            pairs: Vec::new(),
+            rigid: Vec::new(),
+            parry: RigidScratch::default(),
+            nodes: Vec::new(),
+            candidates: Vec::new(),
+            reduce: ReduceScratch::default(),
+            near: Vec::new(),
+            pad_pairs: Vec::new(),
+            pad_world: Vec::with_capacity(model.pads.iter().map(|p| p.rest.len()).max().unwrap_or(0)),
+        }
     }
+}
+
+/// The collision stage: body poses (once per step, reused by the later stages), pad surfaces,
+/// placed shapes, then this step's contacts into the workspace.
+pub(crate) fn stage(model: &Model, options: &ContactOptions, state: &mut State) {
+    let State { articulations, pads, work, .. } = state;
+    let poses = &mut work.poses;
+    for (a, (art, st)) in model.articulations.iter().zip(articulations.iter()).enumerate() {
+        let ks = &mut poses.kinematics[a];
+        forward_kinematics_into(&art.body, &st.q, ks);
+        for (w, p) in poses.world[a].iter_mut().zip(&ks.poses) {
+            *w = st.base_pose.compose(p);
+        }
+    }
+    let CollisionWork { shapes, pad_world, .. } = &mut work.collision;
+    // Every pad's surface at its body's pose and its current deformation.
+    for (pad, ps) in model.pads.iter().zip(pads.iter_mut()) {
+        let pose = poses.world[pad.articulation][pad.body];
+        pad_world.clear();
+        pad_world.extend(pad.rest.iter().zip(&ps.displacement).map(|(r, d)| pose.transform_point(&(r + d))));
+        ps.surface.update(pad_world);
+    }
+    shapes.clear();
+    shapes.extend(model.geometries.iter().enumerate().map(|(slot, g)| {
+        let geometry = model.geometry(g);
+        let pose = poses.world[g.articulation][g.body].compose(&geometry.pose);
+        Placed { articulation: g.articulation, body: g.body, geometry: g.in_articulation, slot, bounds: shape_bounds(&geometry.shape, &pose), pose }
+    }));
+    detect(model, options, pads, &work.poses, &mut work.collision, &mut work.contacts);
 }
 
 /// Finds this step's contacts.
-pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, poses: &Poses, shapes: &[Placed], out: &mut Vec<ContactPoint>) {
+fn detect(model: &Model, options: &ContactOptions, pads: &[PadState], poses: &Poses, work: &mut CollisionWork, out: &mut Vec<ContactPoint>) {
     let margin = options.margin;
     let nv = |a: usize| model.articulations[a].nv();
     out.clear();
+    let CollisionWork { shapes, boxes, sweep, pairs, rigid, parry, nodes, candidates, reduce, near, pad_pairs, .. } = work;
+    let shapes: &[Placed] = shapes;
     // Broad phase: one sweep and prune over the shapes' boxes and the pads' (index ≥ ns), with
     // the pairs that can never be contacts filtered out — shapes of one articulation unless its
     // self-collision lists their bodies, two fixed shapes, a pad and the shapes of its own
     // articulation, two pads on one body.
     let ns = shapes.len();
-    let mut boxes: Vec<Aabb> = shapes.iter().map(|s| s.bounds).collect();
-    boxes.extend(state.pads.iter().map(|p| p.surface.bounds()));
+    boxes.clear();
+    boxes.extend(shapes.iter().map(|s| s.bounds));
+    boxes.extend(pads.iter().map(|p| p.surface.bounds()));
     let allowed = |i: usize, j: usize| match (i < ns, j < ns) {
         (true, true) => {
             let (sa, sb) = (&shapes[i], &shapes[j]);
@@ -151,22 +194,14 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
             options.pad_pad && (pa.articulation, pa.body) != (pb.articulation, pb.body)
         }
     };
-    let (mut scratch, mut pairs) = (Vec::new(), Vec::new());
-    sweep_and_prune(&boxes, margin, allowed, &mut scratch, &mut pairs);
-    let mut rigid: Vec<RigidContact> = Vec::new();
-    // Each shape converted for parry on its first pair of the step.
-    let mut converted: Vec<Option<PlacedParry>> = (0..shapes.len()).map(|_| None).collect();
+    sweep_and_prune(boxes, margin, allowed, sweep, pairs);
     for &(i, j) in pairs.iter().filter(|(_, j)| *j < ns) {
         let (sa, sb) = (&shapes[i], &shapes[j]);
+        let (ga, gb) = (&model.geometries[sa.slot], &model.geometries[sb.slot]);
         rigid.clear();
-        for (k, s) in [(i, sa), (j, sb)] {
-            converted[k].get_or_insert_with(|| PlacedParry::new(s.shape, &s.pose));
-        }
-        if let (Some(pa), Some(pb)) = (&converted[i], &converted[j]) {
-            rigid_contacts_placed(pa, pb, margin, &mut rigid);
-        }
-        let friction = model.friction.get(sa.material, sb.material);
-        for c in &rigid {
+        rigid_contacts_placed(&ga.parry.at(&sa.pose), &gb.parry.at(&sb.pose), margin, parry, rigid);
+        let friction = model.friction.get(&model.geometry(ga).material, &model.geometry(gb).material);
+        for c in rigid.iter() {
             out.push(ContactPoint {
                 key: ContactKey::Rigid { a: (sa.articulation as u32, sa.geometry as u32), b: (sb.articulation as u32, sb.geometry as u32), features: c.features },
                 a: (sa.articulation, sa.body),
@@ -182,20 +217,21 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
             });
         }
     }
-    let mut nodes: Vec<NodeContact> = Vec::new();
     // Each pad with the shapes near it (pairs (shape, ns + pad), shapes first in the sort).
-    let mut near: Vec<(usize, usize)> = pairs.iter().filter(|(i, j)| *i < ns && *j >= ns).map(|&(k, p)| (p - ns, k)).collect();
+    near.clear();
+    near.extend(pairs.iter().filter(|(i, j)| *i < ns && *j >= ns).map(|&(k, p)| (p - ns, k)));
     near.sort_unstable();
     for (p, pad) in model.pads.iter().enumerate() {
-        let surface = &state.pads[p].surface;
+        let surface = &pads[p].surface;
         nodes.clear();
         let from = near.partition_point(|&(q, _)| q < p);
         for &(_, k) in near[from..].iter().take_while(|&&(q, _)| q == p) {
             let s = &shapes[k];
-            surface.contacts_with(s.articulation as u32, k as u32, s.shape, &s.pose, &s.bounds, margin, &mut nodes);
+            let shape = &model.geometry(&model.geometries[s.slot]).shape;
+            surface.contacts_with(s.articulation as u32, k as u32, shape, &s.pose, &s.bounds, margin, candidates, nodes);
         }
-        reduce_contacts(&mut nodes, options.max_per_pair, options.reduction_cell);
-        for c in &nodes {
+        reduce_contacts(nodes, options.max_per_pair, options.reduction_cell, reduce);
+        for c in nodes.iter() {
             let s = &shapes[c.id.geometry as usize];
             let k = pad.surface_nodes.binary_search(&(c.id.node as usize)).expect("contacts name surface nodes");
             out.push(ContactPoint {
@@ -209,19 +245,21 @@ pub(crate) fn detect(model: &Model, options: &ContactOptions, state: &State, pos
                 normal: c.normal,
                 tangents: c.tangents,
                 gap: c.gap,
-                friction: model.friction.get(&pad.material, s.material),
+                friction: model.friction.get(&pad.material, &model.geometry(&model.geometries[s.slot]).material),
             });
         }
     }
-    let pad_pairs: Vec<(usize, usize)> = pairs.iter().filter(|(i, _)| *i >= ns).map(|&(a, b)| (a - ns, b - ns)).collect();
-    pad_on_pad(model, margin, state, poses, &boxes[ns..], &pad_pairs, out);
+    pad_pairs.clear();
+    pad_pairs.extend(pairs.iter().filter(|(i, _)| *i >= ns).map(|&(a, b)| (a - ns, b - ns)));
+    pad_on_pad(model, margin, pads, poses, &boxes[ns..], pad_pairs, candidates, out);
 }
 
 /// Contacts of the pads' deformed nodes with the skins of the pads the broad phase paired them
 /// with (on other bodies): the node is tested against the other skin at rest in its body frame
 /// (grid cull, then the exact search), and the other pad's current deformation at the nearest
 /// skin vertex is added to the gap.
-fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, pad_boxes: &[Aabb], pairs: &[(usize, usize)], out: &mut Vec<ContactPoint>) {
+#[allow(clippy::too_many_arguments)]
+fn pad_on_pad(model: &Model, margin: f64, pads: &[PadState], poses: &Poses, pad_boxes: &[Aabb], pairs: &[(usize, usize)], near: &mut Vec<usize>, out: &mut Vec<ContactPoint>) {
     // Deep enough to still find a node that has already sunk into the other pad.
     let depth = margin.max(0.0) + MESH_DEPTH;
     for &(x, y) in pairs {
@@ -233,16 +271,16 @@ fn pad_on_pad(model: &Model, margin: f64, state: &State, poses: &Poses, pad_boxe
         let (pa, pb) = (&model.pads[a], &model.pads[b]);
         let box_b = pad_boxes[b];
         let pose_b = poses.world[pb.articulation][pb.body];
-        let surface = &state.pads[a].surface;
+        let surface = &pads[a].surface;
         // The other pad's deformation can close a gap: cull with that slack.
         // A node fixed to its bone is bone, not pad: bone against bone across a joint is the
         // joint's business, so only free nodes are tested.
         let free = |k: usize| pa.free_index[k].is_some();
-        surface.near_skin(&box_b.inflated(margin), &pose_b, &pb.skin, &pb.skin_grid, margin + depth, depth, free, |k, gap_rest, point, normal, triangle| {
+        surface.near_skin(&box_b.inflated(margin), &pose_b, &pb.skin, &pb.skin_grid, margin + depth, depth, free, near, |k, gap_rest, point, normal, triangle| {
             // The other pad's deformation at the skin vertex nearest the contact point.
             let tri = pb.skin.triangles()[triangle];
             let kb = *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
-            let moved = state.pads[b].displacement[kb];
+            let moved = pads[b].displacement[kb];
             let gap = gap_rest - normal.dot(&moved);
             if gap > margin {
                 return;

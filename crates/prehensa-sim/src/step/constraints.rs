@@ -1,45 +1,45 @@
-//! Scalar unilateral velocity constraints (joint limits): `Σ_a J_a · v⁺_a ≥ bound` with an impulse
-//! `λ ≥ 0` along `J_aᵀ`, felt through each articulation's own step matrix `A_a = M + hB + h²K`.
+//! Scalar unilateral velocity constraints on one generalised coordinate (joint limits):
+//! `sign · v⁺_k ≥ bound` with an impulse `λ ≥ 0` along `sign · e_k`, felt through the
+//! articulation's own step matrix `A = M + hB + h²K`.
 
-use nalgebra::DVector;
-
-use super::VelocitySystem;
-
-/// One articulation's share of a row: its generalised direction and the velocity response
-/// `A⁻¹ Jᵀ` to a unit impulse.
-pub(crate) struct RowPart {
-    pub articulation: usize,
-    pub direction: DVector<f64>,
-    pub response: DVector<f64>,
-}
+use super::workspace::VelocitySystem;
 
 /// One unilateral constraint.
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Row {
-    pub parts: Vec<RowPart>,
-    /// Lowest allowed value of `Σ J · v⁺`.
+    pub articulation: usize,
+    /// The generalised coordinate.
+    pub coordinate: usize,
+    /// +1 for a lower bound on the coordinate's velocity, −1 for an upper one.
+    pub sign: f64,
+    /// Velocity response `A⁻¹ (sign e_k)` to a unit impulse.
+    pub response: Vec<f64>,
+    /// Lowest allowed value of `sign · v_k`.
     pub bound: f64,
     /// Accumulated impulse (≥ 0).
     pub lambda: f64,
-    /// `Σ J A⁻¹ Jᵀ`.
+    /// `sign e_kᵀ A⁻¹ sign e_k`.
     pub weight: f64,
 }
 
 impl Row {
-    /// A row from its parts; responses are computed from the articulations' factors.
-    pub fn new(parts: Vec<(usize, DVector<f64>)>, bound: f64, systems: &[VelocitySystem]) -> Row {
-        let parts: Vec<RowPart> = parts
-            .into_iter()
-            .map(|(articulation, direction)| {
-                let response = systems[articulation].factor.solve(&direction);
-                RowPart { articulation, direction, response }
-            })
-            .collect();
-        let weight = parts.iter().map(|p| p.direction.dot(&p.response)).sum();
-        Row { parts, bound, lambda: 0.0, weight }
+    /// Makes this the row on `coordinate` of `articulation`, its response from the factor.
+    pub fn set(&mut self, articulation: usize, coordinate: usize, sign: f64, bound: f64, systems: &[VelocitySystem]) {
+        let system = &systems[articulation];
+        self.articulation = articulation;
+        self.coordinate = coordinate;
+        self.sign = sign;
+        self.bound = bound;
+        self.lambda = 0.0;
+        self.response.clear();
+        self.response.resize(system.velocity.len(), 0.0);
+        self.response[coordinate] = sign;
+        system.factor.solve_in_place(&mut self.response);
+        self.weight = sign * self.response[coordinate];
     }
 
     pub fn value(&self, systems: &[VelocitySystem]) -> f64 {
-        self.parts.iter().map(|p| p.direction.dot(&systems[p.articulation].velocity)).sum()
+        self.sign * systems[self.articulation].velocity[self.coordinate]
     }
 
     /// One projected Gauss–Seidel update.
@@ -50,8 +50,8 @@ impl Row {
         let new_lambda = (self.lambda + (self.bound - self.value(systems)) / self.weight).max(0.0);
         let delta = new_lambda - self.lambda;
         if delta != 0.0 {
-            for p in &self.parts {
-                systems[p.articulation].velocity.axpy(delta, &p.response, 1.0);
+            for (v, r) in systems[self.articulation].velocity.iter_mut().zip(&self.response) {
+                *v += delta * r;
             }
             self.lambda = new_lambda;
         }

@@ -1,36 +1,55 @@
-//! Free motion: the velocity update with the actuation's stiffness and damping implicit.
+//! Free motion: the velocity update with the actuation's stiffness and damping implicit,
+//! `(M + h (B + D) + h² K) v⁺ = M v + h (f − c(q, v))`, the matrix factorised with the tree's
+//! sparsity (`tree_factor.rs`).
 
-use nalgebra::DVector;
+use super::report::FallbackReason;
+use super::workspace::VelocitySystem;
+use super::{Actuation, Inputs};
+use crate::dynamics::{inverse_dynamics_into, mass_matrix_into};
+use crate::world::{ArticulationModel, ArticulationState, Model, State, StepOptions};
 
-use super::{Actuation, VelocitySystem};
-use crate::dynamics::{bias_forces, mass_matrix};
-use crate::world::{ArticulationModel, ArticulationState, StepOptions};
-
-/// Solves `(M + h (B + D) + h² K) v⁺ = M v + h (f − c(q, v))`; the error says why it could not.
-pub(crate) fn solve(art: &ArticulationModel, st: &ArticulationState, act: &Actuation, opt: &StepOptions) -> Result<VelocitySystem, String> {
-    let h = opt.timestep;
-    let nb = art.base.dof();
-    let m = mass_matrix(&art.body, art.base, &st.q);
-    let bias = bias_forces(&art.body, art.base, &st.base_pose, &st.q, st.v.as_slice(), &opt.gravity);
-    let mut a = &m + &act.damping * h + &act.stiffness * (h * h);
-    for (j, d) in art.joint_damping.iter().enumerate() {
-        a[(nb + j, nb + j)] += h * d;
+/// Every articulation's free motion; one that fails keeps still and is named in the workspace's
+/// failures (the checks roll it back).
+pub(crate) fn stage(model: &Model, state: &mut State, inputs: &Inputs) {
+    let State { articulations, work, .. } = state;
+    for (i, art) in model.articulations.iter().enumerate() {
+        let system = &mut work.systems[i];
+        work.failures[i] = solve(art, &articulations[i], inputs.actuation.get(i), &model.options, system).err();
+        if work.failures[i].is_some() {
+            system.factor.set_identity();
+            system.velocity.fill(0.0);
+        }
     }
-    let rhs: DVector<f64> = &m * &st.v + (&act.force - bias) * h;
-    if !act.force.iter().all(|x| x.is_finite()) || !a.iter().all(|x| x.is_finite()) {
-        return Err("the actuation (force, stiffness or damping) is not finite".into());
-    }
-    if !rhs.iter().all(|x| x.is_finite()) {
-        return Err("the state gives non-finite forces".into());
-    }
-    let factor = a.cholesky().ok_or("the system matrix M + hB + h²K is not positive definite")?;
-    let velocity = factor.solve(&rhs);
-    Ok(VelocitySystem { factor, velocity })
 }
 
-/// A system that keeps the articulation still (used when the real one cannot be built).
-pub(crate) fn at_rest(art: &ArticulationModel) -> VelocitySystem {
+fn solve(art: &ArticulationModel, st: &ArticulationState, act: Option<&Actuation>, opt: &StepOptions, sys: &mut VelocitySystem) -> Result<(), FallbackReason> {
+    let h = opt.timestep;
+    let nb = art.base.dof();
     let nv = art.nv();
-    let factor = nalgebra::DMatrix::<f64>::identity(nv, nv).cholesky().expect("the identity is positive definite");
-    VelocitySystem { factor, velocity: DVector::zeros(nv) }
+    mass_matrix_into(&art.body, art.base, &st.q, &mut sys.dynamics, &mut sys.matrix);
+    inverse_dynamics_into(&art.body, art.base, &st.base_pose, &st.q, st.v.as_slice(), None, &opt.gravity, &mut sys.dynamics, &mut sys.bias);
+    // Right-hand side M v + h (f − c) into the velocity, then the matrix becomes the system's.
+    sys.velocity.gemv(1.0, &sys.matrix, &st.v, 0.0);
+    for k in 0..nv {
+        sys.velocity[k] += h * (act.map_or(0.0, |a| a.force[k]) - sys.bias[k]);
+    }
+    if let Some(a) = act {
+        if !a.force.iter().chain(a.stiffness.iter()).chain(a.damping.iter()).all(|x| x.is_finite()) {
+            return Err(FallbackReason::NonFiniteActuation);
+        }
+        for c in 0..nv {
+            for r in 0..nv {
+                sys.matrix[(r, c)] += h * a.damping[(r, c)] + h * h * a.stiffness[(r, c)];
+            }
+        }
+    }
+    for (j, d) in art.joint_damping.iter().enumerate() {
+        sys.matrix[(nb + j, nb + j)] += h * d;
+    }
+    if !sys.velocity.iter().all(|x| x.is_finite()) {
+        return Err(FallbackReason::NonFiniteForces);
+    }
+    sys.factor.factorize(&sys.matrix).map_err(|e| FallbackReason::NotPositiveDefinite { pivot: e.pivot })?;
+    sys.factor.solve_in_place(sys.velocity.as_mut_slice());
+    Ok(())
 }

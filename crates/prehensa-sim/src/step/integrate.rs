@@ -4,9 +4,19 @@ use nalgebra::{DVector, Vector6};
 
 use crate::dynamics::Base;
 use crate::se3::exp_twist;
-use crate::world::{ArticulationModel, ArticulationState};
+use crate::world::{ArticulationModel, ArticulationState, Model, State};
 
-pub(crate) fn advance(art: &ArticulationModel, st: &mut ArticulationState, v: &DVector<f64>, h: f64) {
+/// Every articulation whose free motion did not fail moves with its constrained velocity.
+pub(crate) fn stage(model: &Model, state: &mut State) {
+    let h = model.options.timestep;
+    for (i, art) in model.articulations.iter().enumerate() {
+        if state.work.failures[i].is_none() {
+            advance(art, &mut state.articulations[i], &state.work.systems[i].velocity, h);
+        }
+    }
+}
+
+fn advance(art: &ArticulationModel, st: &mut ArticulationState, v: &DVector<f64>, h: f64) {
     let nb = art.base.dof();
     if art.base == Base::Free {
         let twist = Vector6::from_fn(|i, _| v[i] * h);
@@ -17,7 +27,7 @@ pub(crate) fn advance(art: &ArticulationModel, st: &mut ArticulationState, v: &D
             st.base_pose.rotation = u * vt;
         }
     }
-    let limits = art.body.joint_limits();
+    let limits = art.body.limits();
     for (j, q) in st.q.iter_mut().enumerate() {
         // The limit solve keeps q within range up to rounding; the clamp removes the rounding.
         *q = (*q + h * v[nb + j]).clamp(limits[j].0, limits[j].1);

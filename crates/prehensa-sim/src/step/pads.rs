@@ -1,16 +1,22 @@
 //! Pad deformation after the solve: each pad's displacement under this step's contact impulses,
 //! `δ⁺ = (C_s P + α δ⁻) / (h + α)` (body frame; `α` the pad's damping time, 0 for the
 //! quasi-static `δ = C_s f`), kept in the state for the next step's collision and velocity terms.
+//! The stage also keeps this step's impulses for the next one's warm start and reports the
+//! contacts with their forces.
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::Vector3;
 
-use super::collide::{ContactPoint, Poses};
+use super::report::StepReport;
 use crate::world::{Model, State};
 
-pub(crate) fn update(model: &Model, state: &mut State, poses: &Poses, contacts: &[ContactPoint], impulses: &[Vector3<f64>]) {
+pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
+    let State { pads, work, warm_start, .. } = state;
     let h = model.options.timestep;
-    let mut loads: Vec<Vec<(usize, Vector3<f64>)>> = vec![Vec::new(); model.pads.len()];
-    for (c, p) in contacts.iter().zip(impulses) {
+    let (contacts, impulses) = (&work.contacts, &work.impulse);
+    // Every load on a free pad node, by pad, in contact order.
+    let loads = &mut work.pad_loads;
+    loads.clear();
+    for (order, (c, p)) in contacts.iter().zip(impulses).enumerate() {
         if *p == Vector3::zeros() {
             continue;
         }
@@ -19,23 +25,34 @@ pub(crate) fn update(model: &Model, state: &mut State, poses: &Poses, contacts: 
         for (pad, k, sign) in c.pad_ends() {
             let pm = &model.pads[pad];
             let Some(free) = pm.free_index[k] else { continue };
-            let body = poses.world[pm.articulation][pm.body].rotation.transpose() * world * sign;
-            loads[pad].push((free, body));
+            let body = work.poses.world[pm.articulation][pm.body].rotation.transpose() * world * sign;
+            loads.push((pad, order, free, body));
         }
     }
-    for ((pm, ps), load) in model.pads.iter().zip(state.pads.iter_mut()).zip(&loads) {
+    loads.sort_unstable_by_key(|&(pad, order, free, _)| (pad, order, free));
+    for (p, (pm, ps)) in model.pads.iter().zip(pads.iter_mut()).enumerate() {
         let alpha = pm.damping_time;
         let keep = alpha / (h + alpha);
+        let from = loads.partition_point(|l| l.0 < p);
+        let load = &loads[from..from + loads[from..].partition_point(|l| l.0 == p)];
         if load.is_empty() {
             ps.displacement.iter_mut().for_each(|d| *d *= keep);
             continue;
         }
-        let mut u = DVector::zeros(pm.compliance.nrows());
-        for (free, p) in load {
-            u.gemv(1.0 / (h + alpha), &pm.compliance.columns(3 * free, 3), p, 1.0);
+        let u = &mut work.pad_displacement[p];
+        u.fill(0.0);
+        for &(_, _, free, p) in load {
+            u.gemv(1.0 / (h + alpha), &pm.compliance.columns(3 * free, 3), &p, 1.0);
         }
         for (d, free) in ps.displacement.iter_mut().zip(&pm.free_index) {
             *d = free.map(|m| Vector3::new(u[3 * m], u[3 * m + 1], u[3 * m + 2]) + *d * keep).unwrap_or_else(Vector3::zeros);
         }
     }
+    let warm = &mut work.warm_next;
+    warm.clear();
+    warm.extend(contacts.iter().zip(impulses).map(|(c, p)| (c.key, *p)));
+    warm.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+    warm.dedup_by(|x, y| x.0 == y.0);
+    std::mem::swap(warm_start, warm);
+    report.contacts.extend(contacts.iter().zip(impulses).zip(&work.status).map(|((c, p), s)| c.reported(model, p / h, *s)));
 }

@@ -75,13 +75,55 @@ impl Contact {
     }
 }
 
+/// What made a step fail for one articulation (its step is then rolled back).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum FallbackReason {
+    /// The actuation carried a NaN or an infinity.
+    #[error("the actuation (force, stiffness or damping) is not finite")]
+    NonFiniteActuation,
+    /// The state gave non-finite bias forces.
+    #[error("the state gives non-finite forces")]
+    NonFiniteForces,
+    /// `M + hB + h²K` could not be factorised.
+    #[error("the system matrix M + hB + h²K is not positive definite (pivot {pivot})")]
+    NotPositiveDefinite {
+        /// Generalised coordinate whose pivot failed.
+        pivot: usize,
+    },
+    /// A joint angle became non-finite.
+    #[error("joint {joint} angle is not finite")]
+    NonFiniteJoint {
+        /// Joint index.
+        joint: usize,
+    },
+    /// A velocity component became non-finite.
+    #[error("velocity component {component} is not finite")]
+    NonFiniteVelocity {
+        /// Generalised coordinate.
+        component: usize,
+    },
+    /// The root pose became non-finite.
+    #[error("root pose is not finite")]
+    NonFiniteRootPose,
+    /// A speed above the model's runaway limit.
+    #[error("velocity component {component} is {speed:.3e}, above the {limit:.0e} runaway limit")]
+    Runaway {
+        /// Generalised coordinate.
+        component: usize,
+        /// Its speed, m/s or rad/s.
+        speed: f64,
+        /// The model's `max_speed`.
+        limit: f64,
+    },
+}
+
 /// A step that did not go as planned and what was done about it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fallback {
     /// Articulation concerned.
     pub articulation: String,
     /// What was detected.
-    pub reason: String,
+    pub reason: FallbackReason,
 }
 
 /// How the constraint solve (contacts and joint limits) ended.
@@ -111,4 +153,16 @@ pub struct StepReport {
     pub contacts: Vec<Contact>,
     /// Articulations whose step was rolled back, and why.
     pub fallbacks: Vec<Fallback>,
+}
+
+impl StepReport {
+    /// Empties the report, keeping its buffers for the next step.
+    pub fn clear(&mut self) {
+        self.time = 0.0;
+        self.stages.clear();
+        self.active_limits = 0;
+        self.solver = SolverReport::default();
+        self.contacts.clear();
+        self.fallbacks.clear();
+    }
 }

@@ -7,8 +7,30 @@ use nalgebra::{Matrix3, Vector3};
 use super::assemble::ContactBlock;
 use super::constraints::Row;
 use super::coulomb::{residual, solve_local, ContactStatus};
-use super::report::SolverReport;
-use super::VelocitySystem;
+use super::joint_limits;
+use super::report::{SolverReport, StepReport};
+use super::workspace::VelocitySystem;
+use crate::world::{Model, State};
+
+/// The solve stage: contacts and joint limits together. Limits join when the velocities would
+/// cross them; impulses on one row move the others, so crossed limits are looked for again
+/// after each solve.
+pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
+    let State { articulations, work, .. } = state;
+    let options = &model.options.contact;
+    work.live_rows = 0;
+    joint_limits::add_crossed(model, articulations, &work.systems, &mut work.rows, &mut work.live_rows);
+    let blocks = &mut work.assembly.blocks[..work.assembly.live_blocks];
+    for _round in 0..4 {
+        let rows = &mut work.rows[..work.live_rows];
+        let r = solve(blocks, &mut work.impulse, &mut work.status, rows, &mut work.systems, options.max_sweeps, options.tolerance, options.proximal);
+        report.solver = SolverReport { sweeps: report.solver.sweeps + r.sweeps, ..r };
+        if !joint_limits::add_crossed(model, articulations, &work.systems, &mut work.rows, &mut work.live_rows) {
+            break;
+        }
+    }
+    report.active_limits = work.rows[..work.live_rows].iter().filter(|r| r.lambda > 0.0).count();
+}
 
 /// Sweeps between residual measurements.
 const RESIDUAL_EVERY: usize = 4;
@@ -16,14 +38,14 @@ const RESIDUAL_EVERY: usize = 4;
 /// Relative velocity of a contact now (contact frame), bound not subtracted.
 fn contact_velocity(block: &ContactBlock, impulse: &Vector3<f64>, systems: &[VelocitySystem]) -> Vector3<f64> {
     let mut u = block.offset + block.pad_velocity + block.pad_self * impulse;
-    for p in &block.parts {
+    for p in block.parts() {
         // Only the coordinates of the touched body's chain (the tree's sparsity).
         let v = &systems[p.articulation].velocity;
-        for &k in &p.touched {
+        for (&k, j) in p.touched.iter().zip(&p.jacobian) {
             let vk = v[k];
-            u[0] += p.jacobian_t[(k, 0)] * vk;
-            u[1] += p.jacobian_t[(k, 1)] * vk;
-            u[2] += p.jacobian_t[(k, 2)] * vk;
+            u[0] += j[0] * vk;
+            u[1] += j[1] * vk;
+            u[2] += j[2] * vk;
         }
     }
     u
@@ -31,10 +53,13 @@ fn contact_velocity(block: &ContactBlock, impulse: &Vector3<f64>, systems: &[Vel
 
 /// Applies an impulse change on contact `i` to the articulations and to the contacts sharing its pad.
 fn apply(blocks: &mut [ContactBlock], i: usize, delta: &Vector3<f64>, systems: &mut [VelocitySystem]) {
-    for p in &blocks[i].parts {
-        let v = &mut systems[p.articulation].velocity;
-        for c in 0..3 {
-            v.axpy(delta[c], &p.response.column(c), 1.0);
+    for p in blocks[i].parts() {
+        let v = systems[p.articulation].velocity.as_mut_slice();
+        let nv = v.len();
+        let (r0, rest) = p.response.split_at(nv);
+        let (r1, r2) = rest.split_at(nv);
+        for (k, vk) in v.iter_mut().enumerate() {
+            *vk += delta[0] * r0[k] + delta[1] * r1[k] + delta[2] * r2[k];
         }
     }
     for k in 0..blocks[i].couplings.len() {

@@ -1,0 +1,94 @@
+//! The step's arena (MuJoCo's `mjData` habit): every per-step buffer of every stage, owned by the
+//! state, sized for the model when the state is made and grown on the first steps, then reused.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use super::assemble::AssemblyWork;
+use super::collide::{CollisionWork, ContactPoint, Poses};
+use super::constraints::Row;
+use super::coulomb::ContactStatus;
+use super::report::FallbackReason;
+use super::ContactKey;
+use crate::dynamics::{Base, DynamicsScratch};
+use crate::tree_factor::TreeFactor;
+use crate::world::{ArticulationModel, Model};
+
+/// One articulation's velocity update and its buffers.
+#[derive(Clone, Debug)]
+pub(crate) struct VelocitySystem {
+    /// Factor of `M + h B + h² K`.
+    pub factor: TreeFactor,
+    /// End-of-step velocity (free motion, then constrained).
+    pub velocity: DVector<f64>,
+    /// The mass matrix, then the system matrix.
+    pub matrix: DMatrix<f64>,
+    pub bias: DVector<f64>,
+    pub dynamics: DynamicsScratch,
+}
+
+impl VelocitySystem {
+    fn new(art: &ArticulationModel) -> VelocitySystem {
+        let nv = art.nv();
+        let nb = art.base.dof();
+        // The root's coordinates are a chain; each joint hangs below the nearest moving joint
+        // towards the root, or below the root's last coordinate.
+        let mut parents: Vec<Option<usize>> = (0..nb).map(|k| k.checked_sub(1)).collect();
+        let root = if art.base == Base::Free { Some(nb - 1) } else { None };
+        parents.extend(art.body.dof_parents().iter().map(|p| p.map(|p| nb + p).or(root)));
+        VelocitySystem { factor: TreeFactor::new(&parents), velocity: DVector::zeros(nv), matrix: DMatrix::zeros(nv, nv), bias: DVector::zeros(nv), dynamics: DynamicsScratch::default() }
+    }
+}
+
+/// Every per-step buffer.
+#[derive(Clone)]
+pub(crate) struct StepWorkspace {
+    /// Per articulation.
+    pub systems: Vec<VelocitySystem>,
+    /// Per articulation, why its free motion failed this step.
+    pub failures: Vec<Option<FallbackReason>>,
+    /// Body poses and kinematics, computed once per step.
+    pub poses: Poses,
+    pub collision: CollisionWork,
+    /// This step's contacts.
+    pub contacts: Vec<ContactPoint>,
+    pub assembly: AssemblyWork,
+    /// Contact impulses (contact frame), N·s, and statuses.
+    pub impulse: Vec<Vector3<f64>>,
+    pub status: Vec<ContactStatus>,
+    /// Joint-limit rows: a pool, the first `live_rows` in use.
+    pub rows: Vec<Row>,
+    pub live_rows: usize,
+    /// The warm start being written for the next step (swapped with the state's).
+    pub warm_next: Vec<(ContactKey, Vector3<f64>)>,
+    /// (pad, order, free node, impulse in the body frame) of this step's pad loads.
+    pub pad_loads: Vec<(usize, usize, usize, Vector3<f64>)>,
+    /// Per pad, its free nodes' new displacement.
+    pub pad_displacement: Vec<DVector<f64>>,
+}
+
+impl std::fmt::Debug for StepWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "StepWorkspace({} articulations, {} contacts)", self.systems.len(), self.contacts.len())
+    }
+}
+
+impl StepWorkspace {
+    /// Buffers sized for `model`.
+    pub fn new(model: &Model) -> StepWorkspace {
+        StepWorkspace {
+            systems: model.articulations.iter().map(VelocitySystem::new).collect(),
+            failures: vec![None; model.articulations.len()],
+            poses: Poses::new(model),
+            collision: CollisionWork::new(model),
+            contacts: Vec::new(),
+            assembly: AssemblyWork::new(model),
+            impulse: Vec::new(),
+            status: Vec::new(),
+            rows: Vec::new(),
+            live_rows: 0,
+            warm_next: Vec::new(),
+            pad_loads: Vec::new(),
+            pad_displacement: model.pads.iter().map(|p| DVector::zeros(p.compliance.nrows())).collect(),
+        }
+    }
+}
