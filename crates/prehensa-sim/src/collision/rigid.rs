@@ -65,6 +65,10 @@ pub struct ParryShape {
     cylinder: bool,
     /// A composite (triangle mesh): its manifolds are per triangle.
     composite: bool,
+    /// A convex shape with polygonal features that parry has no closed form for against
+    /// another such shape (a cylinder, a capsule, a box, a convex hull; not a ball or a
+    /// half-space): such pairs go through [`polygonal_manifold`].
+    polygonal: bool,
 }
 
 impl std::fmt::Debug for ParryShape {
@@ -76,9 +80,11 @@ impl std::fmt::Debug for ParryShape {
 impl ParryShape {
     /// Converts a shape.
     pub fn new(shape: &Shape) -> ParryShape {
+        use parry3d_f64::shape::ShapeType::{Ball, HalfSpace};
         let shared = to_parry_shape(shape);
         let composite = shared.as_composite_shape().is_some();
-        ParryShape { shape: shared, cylinder: matches!(shape, Shape::Cylinder { .. }), composite }
+        let polygonal = !composite && !matches!(shared.shape_type(), Ball | HalfSpace) && shared.as_polygonal_feature_map().is_some();
+        ParryShape { shape: shared, cylinder: matches!(shape, Shape::Cylinder { .. }), composite, polygonal }
     }
 
     /// The shape at `pose` (world frame).
@@ -146,13 +152,14 @@ pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, scra
             m.points = points;
         }
     }
-    let general_convex = |x: &dyn parry3d_f64::shape::Shape, y: &dyn parry3d_f64::shape::Shape| {
-        use parry3d_f64::shape::ShapeType::{Ball, Capsule, Cuboid, HalfSpace, Triangle};
-        // The pairs parry's dispatcher sends to its own closed forms (no penetration solver).
-        let special = matches!((x.shape_type(), y.shape_type()), (Ball, _) | (_, Ball) | (Cuboid, Cuboid) | (Capsule, Capsule) | (Triangle, Cuboid) | (Cuboid, Triangle) | (HalfSpace, _) | (_, HalfSpace));
-        !special && x.as_polygonal_feature_map().is_some() && y.as_polygonal_feature_map().is_some()
+    // parry's dispatcher has closed forms (no penetration solver, nothing allocated) for two
+    // boxes, two capsules and anything against a ball or a half-space; other polygonal pairs it
+    // solves with an EPA it makes anew each call — those go through ours.
+    let closed_form = {
+        use parry3d_f64::shape::ShapeType::{Capsule, Cuboid};
+        matches!((ga.shape_type(), gb.shape_type()), (Cuboid, Cuboid) | (Capsule, Capsule))
     };
-    if !a.shape.composite && !b.shape.composite && general_convex(ga, gb) {
+    if a.shape.polygonal && b.shape.polygonal && !closed_form {
         if manifolds.is_empty() {
             manifolds.push(ContactManifold::new());
         }
@@ -249,5 +256,38 @@ mod tests {
             assert!((c.gap - 0.0002).abs() < 1e-9 && c.point_a[0].abs() <= 0.1 + 1e-12, "{c:?}");
         }
         assert!(out.iter().any(|c| c.point_a[0] > 0.09) && out.iter().any(|c| c.point_a[0] < -0.09), "{out:?}");
+    }
+
+    #[test]
+    fn polygonal_pairs_agree_with_parrys_dispatcher() {
+        // Our pfm–pfm path (reused EPA) against parry's own, one fresh manifold per call, on
+        // random poses of capsule–cylinder, box–cylinder and capsule–box pairs, touching,
+        // separated within the margin and penetrating.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let shapes = [Shape::Capsule { radius: 0.008, half_length: 0.02 }, Shape::Cylinder { radius: 0.03, half_length: 0.1 }, Shape::Box { half_extents: Vector3::new(0.04, 0.02, 0.01) }];
+        let mut scratch = RigidScratch::default();
+        let (mut compared, mut penetrating) = (0, 0);
+        for k in 0..3000 {
+            let (i, j) = [(0, 1), (2, 1), (0, 2)][k % 3];
+            let (sa, sb) = (ParryShape::new(&shapes[i]), ParryShape::new(&shapes[j]));
+            assert!(sa.polygonal && sb.polygonal);
+            let pa = Pose::from_xyz_rpy(Vector3::from_fn(|_, _| rng.random_range(-0.05..0.05)), Vector3::from_fn(|_, _| rng.random_range(-3.0..3.0)));
+            let pb = Pose::from_xyz_rpy(Vector3::zeros(), Vector3::from_fn(|_, _| rng.random_range(-3.0..3.0)));
+            let (a, b) = (sa.at(&pa), sb.at(&pb));
+            let mut ours = Vec::new();
+            assert!(rigid_contacts_placed(&a, &b, 2e-3, &mut scratch, &mut ours));
+            let pos12 = a.pose.inv_mul(&b.pose);
+            let (mut manifolds, mut workspace) = (Vec::<ContactManifold<(), ()>>::new(), None);
+            DefaultQueryDispatcher.contact_manifolds(&pos12, &*sa.shape, &*sb.shape, 2e-3, &mut manifolds, &mut workspace).unwrap();
+            let theirs: Vec<(f64, Vector3<f64>)> = manifolds.iter().flat_map(|m| m.points.iter().filter(|c| c.dist <= 2e-3).map(|c| (c.dist, from_parry(a.pose.transform_point(c.local_p1))))).collect();
+            assert_eq!(ours.len(), theirs.len(), "pair {k}");
+            for (o, (dist, point)) in ours.iter().zip(&theirs) {
+                assert!((o.gap - dist).abs() < 1e-12 && (o.point_a - point).norm() < 1e-12, "pair {k}: {o:?} against {dist} at {point:?}");
+            }
+            compared += ours.len();
+            penetrating += ours.iter().filter(|c| c.gap < 0.0).count();
+        }
+        assert!(compared > 1000 && penetrating > 300, "{compared} contacts, {penetrating} penetrating");
     }
 }
