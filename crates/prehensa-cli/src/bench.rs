@@ -63,22 +63,22 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     if args.json {
         let mut list: Vec<_> = stepped.iter().map(scene_json).collect();
-        list.extend(runs
-            .iter()
-            .map(|(label, s)| {
-                serde_json::json!({
-                    "name": format!("tracking/{}ms/{label}", s.timestep * 1e3),
-                    "timestep_s": s.timestep, "stiffness_scale": s.gain_scale, "damping_scale": s.damping_scale,
-                    "rms_position_m": s.rms_position, "max_position_m": s.max_position,
-                    "rms_orientation_rad": s.rms_orientation, "max_orientation_rad": s.max_orientation,
-                    "rms_joint_rad": s.rms_joint, "max_speed": s.max_speed, "fallbacks": s.fallbacks,
-                    "median_step_s": s.median_step_s,
-                })
-            }));
-        list.extend(fem_runs.iter().map(|f: &FemBench| serde_json::json!({
-            "name": format!("fem/{}", f.mesh), "elements": f.tets, "nodes": f.nodes, "surface_nodes": f.surface_nodes,
-            "assemble_s": f.assemble_s, "factor_solve_s": f.solve_s, "compliance_s": f.compliance_s, "apply_compliance_s": f.apply_s,
-        })));
+        list.extend(runs.iter().map(|(label, s)| {
+            serde_json::json!({
+                "name": format!("tracking/{}ms/{label}", s.timestep * 1e3),
+                "timestep_s": s.timestep, "stiffness_scale": s.gain_scale, "damping_scale": s.damping_scale,
+                "rms_position_m": s.rms_position, "max_position_m": s.max_position,
+                "rms_orientation_rad": s.rms_orientation, "max_orientation_rad": s.max_orientation,
+                "rms_joint_rad": s.rms_joint, "max_speed": s.max_speed, "fallbacks": s.fallbacks,
+                "median_step_s": s.median_step_s,
+            })
+        }));
+        list.extend(fem_runs.iter().map(|f: &FemBench| {
+            serde_json::json!({
+                "name": format!("fem/{}", f.mesh), "elements": f.tets, "nodes": f.nodes, "surface_nodes": f.surface_nodes,
+                "assemble_s": f.assemble_s, "factor_solve_s": f.solve_s, "compliance_s": f.compliance_s, "apply_compliance_s": f.apply_s,
+            })
+        }));
         let cases: Vec<_> = collision_runs.iter().map(|c: &CollisionBench| serde_json::json!({
             "mesh": c.mesh, "elements": c.elements, "nodes": c.nodes, "thesis_nodes": c.thesis_nodes, "tree": c.tree, "build_s": c.build_s, "refit_s": c.refit_s, "query_s": c.query_s, "pairs": c.pairs,
         })).collect();
@@ -94,11 +94,26 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     if !stepped.is_empty() {
         println!("stepped scenes, one thread, medians over {} steps after a warm-up:", args.steps);
-        println!("{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>7} {:>9} {:>7}  stages (median µs)", "scene", "median µs", "p99 µs", "steps/s", "contacts", "pressing", "sweeps", "residual", "tets");
+        println!(
+            "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>7} {:>9} {:>7}  stages (median µs)",
+            "scene", "median µs", "p99 µs", "steps/s", "contacts", "pressing", "sweeps", "residual", "tets"
+        );
         for b in &stepped {
             let stages: Vec<String> = b.stages.iter().filter(|(_, t)| *t >= 5e-7).map(|(n, t)| format!("{n} {:.0}", t * 1e6)).collect();
-            println!("{:<22} {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>8.1} {:>7.0} {:>9.1e} {:>7}  {}{}", b.name, b.median_step_s * 1e6, b.p99_step_s * 1e6, 1.0 / b.median_step_s, b.contacts, b.pressing, b.iterations, b.residual, b.pad_tets, stages.join(", "),
-                if b.unconverged > 0 { format!("  ({} unconverged)", b.unconverged) } else { String::new() });
+            println!(
+                "{:<22} {:>9.1} {:>9.1} {:>9.0} {:>8.1} {:>8.1} {:>7.0} {:>9.1e} {:>7}  {}{}",
+                b.name,
+                b.median_step_s * 1e6,
+                b.p99_step_s * 1e6,
+                1.0 / b.median_step_s,
+                b.contacts,
+                b.pressing,
+                b.iterations,
+                b.residual,
+                b.pad_tets,
+                stages.join(", "),
+                if b.unconverged > 0 { format!("  ({} unconverged)", b.unconverged) } else { String::new() }
+            );
             if let Some(a) = b.allocations_per_step {
                 println!("{:<22} heap allocations per timed step: {a}", "");
             }
@@ -106,34 +121,76 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     for (label, h) in [("pads against the world", &hand_press), ("pads against the world and each other", &hand_press_self)] {
         let Some(h) = h else { continue };
-        println!("collision stage, full padded hand against a press-brake scene (mesh die and punch), {label} ({} pad surface nodes, {} world shapes, {} steps):", h.nodes, h.shapes, h.steps);
+        println!(
+            "collision stage, full padded hand against a press-brake scene (mesh die and punch), {label} ({} pad surface nodes, {} world shapes, {} steps):",
+            h.nodes, h.shapes, h.steps
+        );
         println!("  per step: median {:.1} µs, p99 {:.1} µs; contacts mean {:.1}, max {}", h.median_s * 1e6, h.p99_s * 1e6, h.mean_contacts, h.max_contacts);
     }
     if !collision_runs.is_empty() {
         println!("collision: Table IV.5 meshes at the thesis's element counts; bounding-volume trees (PCA split, one tetrahedron per leaf); query = all overlapping leaf pairs with a 1 mm margin against the partner mesh; medians (thesis: 35–403 ms to build)");
-        println!("{:>12} {:>9} {:>6} {:>13} {:>6} {:>10} {:>10} {:>10} {:>7}", "mesh", "elements", "nodes", "thesis nodes", "tree", "build ms", "refit ms", "query ms", "pairs");
+        println!(
+            "{:>12} {:>9} {:>6} {:>13} {:>6} {:>10} {:>10} {:>10} {:>7}",
+            "mesh", "elements", "nodes", "thesis nodes", "tree", "build ms", "refit ms", "query ms", "pairs"
+        );
         for c in &collision_runs {
-            println!("{:>12} {:>9} {:>6} {:>13} {:>6} {:>10.3} {:>10.3} {:>10.3} {:>7}", c.mesh, c.elements, c.nodes, c.thesis_nodes, c.tree, c.build_s * 1e3, c.refit_s * 1e3, c.query_s * 1e3, c.pairs);
+            println!(
+                "{:>12} {:>9} {:>6} {:>13} {:>6} {:>10.3} {:>10.3} {:>10.3} {:>7}",
+                c.mesh,
+                c.elements,
+                c.nodes,
+                c.thesis_nodes,
+                c.tree,
+                c.build_s * 1e3,
+                c.refit_s * 1e3,
+                c.query_s * 1e3,
+                c.pairs
+            );
         }
     }
     if !fem_runs.is_empty() {
         println!("fem: pads as balls (E = 10 MPa, ν = 0.49, average nodal pressure, core of 0.4 R fixed); medians of 3 runs");
-        println!("{:>8} {:>7} {:>7} {:>9} {:>12} {:>14} {:>14} {:>16}", "mesh", "tets", "nodes", "surface", "assemble ms", "factor+solve ms", "compliance ms", "apply C µs");
+        println!(
+            "{:>8} {:>7} {:>7} {:>9} {:>12} {:>14} {:>14} {:>16}",
+            "mesh", "tets", "nodes", "surface", "assemble ms", "factor+solve ms", "compliance ms", "apply C µs"
+        );
         for f in &fem_runs {
-            println!("{:>8} {:>7} {:>7} {:>9} {:>12.2} {:>14.2} {:>14.1} {:>16.2}", f.mesh, f.tets, f.nodes, f.surface_nodes,
-                f.assemble_s * 1e3, f.solve_s * 1e3, f.compliance_s * 1e3, f.apply_s * 1e6);
+            println!(
+                "{:>8} {:>7} {:>7} {:>9} {:>12.2} {:>14.2} {:>14.1} {:>16.2}",
+                f.mesh,
+                f.tets,
+                f.nodes,
+                f.surface_nodes,
+                f.assemble_s * 1e3,
+                f.solve_s * 1e3,
+                f.compliance_s * 1e3,
+                f.apply_s * 1e6
+            );
         }
     }
     if runs.is_empty() {
         return Ok(());
     }
     println!("tracking: palm and glove following a 120 Hz recorded-style motion, 2 m/s and 720°/s peaks, {} s", args.duration);
-    println!("{:>6} {:<24} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10}", "step", "gains", "rms pos", "max pos", "rms rot", "max rot", "rms joint", "max |v|", "median");
+    println!(
+        "{:>6} {:<24} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10}",
+        "step", "gains", "rms pos", "max pos", "rms rot", "max rot", "rms joint", "max |v|", "median"
+    );
     println!("{:>6} {:<24} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10}", "ms", "", "mm", "mm", "deg", "deg", "deg", "", "µs/step");
     for (label, s) in &runs {
-        println!("{:>6.0} {:<24} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>9.1} {:>10.1}{}", s.timestep * 1e3, label,
-            s.rms_position * 1e3, s.max_position * 1e3, s.rms_orientation.to_degrees(), s.max_orientation.to_degrees(),
-            s.rms_joint.to_degrees(), s.max_speed, s.median_step_s * 1e6, if s.fallbacks > 0 { format!("  {} rollbacks", s.fallbacks) } else { String::new() });
+        println!(
+            "{:>6.0} {:<24} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>9.1} {:>10.1}{}",
+            s.timestep * 1e3,
+            label,
+            s.rms_position * 1e3,
+            s.max_position * 1e3,
+            s.rms_orientation.to_degrees(),
+            s.max_orientation.to_degrees(),
+            s.rms_joint.to_degrees(),
+            s.max_speed,
+            s.median_step_s * 1e6,
+            if s.fallbacks > 0 { format!("  {} rollbacks", s.fallbacks) } else { String::new() }
+        );
     }
     println!("errors are against the measured (120 Hz, held) target; ×100 on k and b keeps k/b, hence the overdamped lag");
     Ok(())
@@ -192,7 +249,16 @@ fn fem_bench() -> Result<Vec<FemBench>> {
         let c = c?;
         let load = nalgebra::DVector::from_element(c.matrix.ncols(), 1e-3);
         let (apply_s, _) = median_of(101, || &c.matrix * &load);
-        out.push(FemBench { mesh: format!("ball-{resolution}"), tets: mesh.tets().len(), nodes: mesh.nodes().len(), surface_nodes: c.nodes.len(), assemble_s, solve_s, compliance_s, apply_s });
+        out.push(FemBench {
+            mesh: format!("ball-{resolution}"),
+            tets: mesh.tets().len(),
+            nodes: mesh.nodes().len(),
+            surface_nodes: c.nodes.len(),
+            assemble_s,
+            solve_s,
+            compliance_s,
+            apply_s,
+        });
     }
     Ok(out)
 }
@@ -224,8 +290,10 @@ fn hand_pads_bench() -> Result<Vec<FemBench>> {
     let nodes = pads.iter().map(|p| p.mesh.nodes().len()).sum();
     let surface = warm.iter().map(|(c, _)| c.nodes.len()).sum();
     println!("default hand pads: {} pads, meshing {:.1} ms, compliances cold {:.2} s, warm (cache) {:.1} ms", pads.len(), mesh_s * 1e3, cold_s, warm_s * 1e3);
-    Ok(vec![FemBench { mesh: "hand-pads(cold)".into(), tets, nodes, surface_nodes: surface, assemble_s: mesh_s, solve_s: 0.0, compliance_s: cold_s, apply_s },
-            FemBench { mesh: "hand-pads(warm)".into(), tets, nodes, surface_nodes: surface, assemble_s: mesh_s, solve_s: 0.0, compliance_s: warm_s, apply_s }])
+    Ok(vec![
+        FemBench { mesh: "hand-pads(cold)".into(), tets, nodes, surface_nodes: surface, assemble_s: mesh_s, solve_s: 0.0, compliance_s: cold_s, apply_s },
+        FemBench { mesh: "hand-pads(warm)".into(), tets, nodes, surface_nodes: surface, assemble_s: mesh_s, solve_s: 0.0, compliance_s: warm_s, apply_s },
+    ])
 }
 
 /// Build, refit and query times of one tree.
@@ -247,11 +315,19 @@ fn tetrahedra(mesh: &prehensa_sim::fem::TetMesh, offset: nalgebra::Vector3<f64>)
     mesh.tets().iter().map(|t| t.iter().map(|&v| mesh.nodes()[v] + offset).collect()).collect()
 }
 
-fn time_tree<V: prehensa_sim::collision::Volume>(name: &str, tree_name: &'static str, prims: &[Vec<nalgebra::Vector3<f64>>], partner: &[Vec<nalgebra::Vector3<f64>>], nodes: usize, thesis_nodes: usize) -> CollisionBench {
+fn time_tree<V: prehensa_sim::collision::Volume>(
+    name: &str,
+    tree_name: &'static str,
+    prims: &[Vec<nalgebra::Vector3<f64>>],
+    partner: &[Vec<nalgebra::Vector3<f64>>],
+    nodes: usize,
+    thesis_nodes: usize,
+) -> CollisionBench {
     use prehensa_sim::collision::Bvh;
     let (build_s, mut tree) = median_of(5, || Bvh::<V>::build(prims, 1));
     let other = Bvh::<V>::build(partner, 1);
-    let squashed: Vec<Vec<nalgebra::Vector3<f64>>> = prims.iter().map(|t| t.iter().map(|p| nalgebra::Vector3::new(p[0], p[1], p[2] * 0.98)).collect()).collect();
+    let squashed: Vec<Vec<nalgebra::Vector3<f64>>> =
+        prims.iter().map(|t| t.iter().map(|p| nalgebra::Vector3::new(p[0], p[1], p[2] * 0.98)).collect()).collect();
     let (refit_s, _) = median_of(5, || tree.refit(&squashed));
     let mut pairs = Vec::new();
     let (query_s, _) = median_of(21, || tree.overlapping_pairs(&other, 1e-3, &mut pairs));
@@ -300,7 +376,12 @@ pub fn press_world() -> Result<Vec<prehensa_hand::scene::SceneFixed>> {
     use prehensa_hand::scene::SceneFixed;
     use prehensa_sim::collision::MeshShape;
     use prehensa_sim::{Pose, Shape};
-    let fixed = |name: &str, shape: Shape, centre: [f64; 3]| SceneFixed { name: name.into(), shape, pose: Pose::from_translation(Vector3::from(centre)), material: "steel".into() };
+    let fixed = |name: &str, shape: Shape, centre: [f64; 3]| SceneFixed {
+        name: name.into(),
+        shape,
+        pose: Pose::from_translation(Vector3::from(centre)),
+        material: "steel".into(),
+    };
     let boxed = |name: &str, size: [f64; 3], centre: [f64; 3]| fixed(name, Shape::Box { half_extents: Vector3::from(size) * 0.5 }, centre);
     // Die: 60 mm wide, 200 mm high, top at z = 1.0, a 16 mm V opening 8 mm deep.
     let die = MeshShape::prism("die", &[[-0.03, -0.2], [0.03, -0.2], [0.03, 0.0], [0.008, 0.0], [0.0, -0.008], [-0.008, 0.0], [-0.03, 0.0]], 3.0)?;

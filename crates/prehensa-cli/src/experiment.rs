@@ -5,15 +5,15 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
+use prehensa_hand::experiments::finger_flexion::finger_flexion;
+use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_hand::experiments::power_grasp::PowerGrasp;
+use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::fem::experiments::{indent, sphere_on_plane, BallMesh, IndenterShape};
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::load_mesh;
 use prehensa_sim::fem::{Formulation, Material, TetMesh};
-use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
-use prehensa_hand::experiments::finger_flexion::finger_flexion;
-use prehensa_hand::experiments::pinch::Pinch;
-use prehensa_hand::experiments::power_grasp::PowerGrasp;
 
 /// Arguments of `prehensa experiment`.
 #[derive(Args, Debug)]
@@ -228,10 +228,16 @@ impl Common {
 /// Force against depth and contact area against force, one series per curve, as SVG.
 fn plot(path: &std::path::Path, title: &str, curves: &[(String, &[IndentationPoint])]) -> Result<()> {
     use crate::plot::{svg, Panel, Series};
-    let series = |f: &dyn Fn(&IndentationPoint) -> (f64, f64)| curves.iter().map(|(name, c)| Series { name: name.clone(), points: c.iter().map(f).collect() }).collect();
+    let series =
+        |f: &dyn Fn(&IndentationPoint) -> (f64, f64)| curves.iter().map(|(name, c)| Series { name: name.clone(), points: c.iter().map(f).collect() }).collect();
     let panels = [
         Panel { title: "force against depth".into(), x_label: "depth (mm)".into(), y_label: "force (N)".into(), series: series(&|p| (p.depth * 1e3, p.force)) },
-        Panel { title: "contact area against force".into(), x_label: "force (N)".into(), y_label: "contact area (mm²)".into(), series: series(&|p| (p.force, p.contact_area * 1e6)) },
+        Panel {
+            title: "contact area against force".into(),
+            x_label: "force (N)".into(),
+            y_label: "contact area (mm²)".into(),
+            series: series(&|p| (p.force, p.contact_area * 1e6)),
+        },
     ];
     std::fs::write(path, svg(title, &panels)).with_context(|| format!("--plot: cannot write {}", path.display()))?;
     eprintln!("wrote {}", path.display());
@@ -319,7 +325,11 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             };
             let curve = indent(&mesh, &material, formulation, shape, &common.depths)?;
             if let Some(path) = &common.plot {
-                plot(path, &format!("indentation by a {indenter} ({} tets, E = {} kPa, ν = {})", mesh.tets().len(), common.young * 1e-3, common.poisson), &[(indenter.clone(), &curve)])?;
+                plot(
+                    path,
+                    &format!("indentation by a {indenter} ({} tets, E = {} kPa, ν = {})", mesh.tets().len(), common.young * 1e-3, common.poisson),
+                    &[(indenter.clone(), &curve)],
+                )?;
             }
             print("indent", &curve, serde_json::json!({"nodes": mesh.nodes().len(), "tets": mesh.tets().len()}), common.json)
         }
@@ -368,19 +378,35 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             let fit = prehensa_hand::pads::calibrate_pad(&hand, f, pad, &depths, &forces, plate_angle.to_radians())?;
             if let Some(path) = &plate.plot {
                 use crate::plot::{svg, Panel, Series};
-                let measured = Series { name: format!("measured ({})", data.display()), points: depths.iter().zip(&forces).map(|(d, f)| (d * 1e3, *f)).collect() };
-                let model = Series { name: format!("linear model, E = {:.1} kPa", fit.young * 1e-3), points: depths.iter().zip(&fit.predicted).map(|(d, f)| (d * 1e3, *f)).collect() };
-                let panel = Panel { title: "force against depth".into(), x_label: "depth (mm)".into(), y_label: "force (N)".into(), series: vec![measured, model] };
-                std::fs::write(path, svg(&format!("{finger} {pad} pad: calibration"), &[panel])).with_context(|| format!("--plot: cannot write {}", path.display()))?;
+                let measured =
+                    Series { name: format!("measured ({})", data.display()), points: depths.iter().zip(&forces).map(|(d, f)| (d * 1e3, *f)).collect() };
+                let model = Series {
+                    name: format!("linear model, E = {:.1} kPa", fit.young * 1e-3),
+                    points: depths.iter().zip(&fit.predicted).map(|(d, f)| (d * 1e3, *f)).collect(),
+                };
+                let panel =
+                    Panel { title: "force against depth".into(), x_label: "depth (mm)".into(), y_label: "force (N)".into(), series: vec![measured, model] };
+                std::fs::write(path, svg(&format!("{finger} {pad} pad: calibration"), &[panel]))
+                    .with_context(|| format!("--plot: cannot write {}", path.display()))?;
                 eprintln!("wrote {}", path.display());
             }
             if *json {
-                println!("{}", serde_json::to_string_pretty(&serde_json::json!({
-                    "experiment": "calibrate-pad", "finger": finger, "pad": pad, "young_pa": fit.young, "depth": depths, "force": forces,
-                    "predicted_force": fit.predicted, "rms_log_error": fit.rms_log_error, "max_relative_error": fit.max_relative_error,
-                }))?);
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&serde_json::json!({
+                        "experiment": "calibrate-pad", "finger": finger, "pad": pad, "young_pa": fit.young, "depth": depths, "force": forces,
+                        "predicted_force": fit.predicted, "rms_log_error": fit.rms_log_error, "max_relative_error": fit.max_relative_error,
+                    }))?
+                );
             } else {
-                println!("{finger} {pad} pad fitted to {}: E = {:.2} kPa (put young_kpa = {:.2} under [pads]); rms log error {:.3}, worst point off by {:.0} %", data.display(), fit.young * 1e-3, fit.young * 1e-3, fit.rms_log_error, fit.max_relative_error * 100.0);
+                println!(
+                    "{finger} {pad} pad fitted to {}: E = {:.2} kPa (put young_kpa = {:.2} under [pads]); rms log error {:.3}, worst point off by {:.0} %",
+                    data.display(),
+                    fit.young * 1e-3,
+                    fit.young * 1e-3,
+                    fit.rms_log_error,
+                    fit.max_relative_error * 100.0
+                );
                 println!("{:>10} {:>12} {:>12}", "depth mm", "measured N", "model N");
                 for ((d, m), p) in depths.iter().zip(&forces).zip(&fit.predicted) {
                     println!("{:>10.3} {:>12.4} {:>12.4}", d * 1e3, m, p);
@@ -401,7 +427,10 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
                 println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
                 println!("incline {angle}° (friction angle {:.2}°): {}", mu.atan().to_degrees(), if r.sliding { "slides" } else { "sticks" });
-                println!("  acceleration {:.6} m/s² (closed form {:.6}), displacement {:.6} m, max penetration {:.2e} m", r.acceleration, r.expected_acceleration, r.displacement, r.max_penetration);
+                println!(
+                    "  acceleration {:.6} m/s² (closed form {:.6}), displacement {:.6} m, max penetration {:.2e} m",
+                    r.acceleration, r.expected_acceleration, r.displacement, r.max_penetration
+                );
             }
             Ok(())
         }
@@ -434,8 +463,16 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
                 println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
                 println!("power grasp of a {mass} kg cylinder, {duration} s hold: {}", if r.held { "held" } else { "not held" });
-                println!("  drift {:.3e} m, max penetration {:.3e} m, {:.1} pressing contacts, grip {:.2} N (±{:.1e}), {} unconverged steps, median step {:.0} µs",
-                    r.drift, r.max_penetration, r.mean_contacts, r.grip_force, r.force_jitter, r.unconverged_steps, r.median_step_s * 1e6);
+                println!(
+                    "  drift {:.3e} m, max penetration {:.3e} m, {:.1} pressing contacts, grip {:.2} N (±{:.1e}), {} unconverged steps, median step {:.0} µs",
+                    r.drift,
+                    r.max_penetration,
+                    r.mean_contacts,
+                    r.grip_force,
+                    r.force_jitter,
+                    r.unconverged_steps,
+                    r.median_step_s * 1e6
+                );
                 println!("  on opening: {}", if r.dropped { "released" } else { "still held" });
             }
             Ok(())
@@ -452,8 +489,22 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             if json {
                 println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
-                println!("{finger} flexion: {} pad–pad contacts pressing with {:.2} N (none straight: {}), pads deformed up to {:.2} mm", r.pad_contacts, r.pad_force, r.contacts_at_rest == 0, r.max_deformation * 1e3);
-                println!("  MCP/PIP/DIP {:.1}/{:.1}/{:.1}° for targets {:.1}/{:.1}/{:.1}°", r.angles[0].to_degrees(), r.angles[1].to_degrees(), r.angles[2].to_degrees(), r.targets[0].to_degrees(), r.targets[1].to_degrees(), r.targets[2].to_degrees());
+                println!(
+                    "{finger} flexion: {} pad–pad contacts pressing with {:.2} N (none straight: {}), pads deformed up to {:.2} mm",
+                    r.pad_contacts,
+                    r.pad_force,
+                    r.contacts_at_rest == 0,
+                    r.max_deformation * 1e3
+                );
+                println!(
+                    "  MCP/PIP/DIP {:.1}/{:.1}/{:.1}° for targets {:.1}/{:.1}/{:.1}°",
+                    r.angles[0].to_degrees(),
+                    r.angles[1].to_degrees(),
+                    r.angles[2].to_degrees(),
+                    r.targets[0].to_degrees(),
+                    r.targets[1].to_degrees(),
+                    r.targets[2].to_degrees()
+                );
             }
             Ok(())
         }
@@ -465,9 +516,18 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             };
             let r = sphere_on_plane(radius, ball, &material, formulation, density, &common.depths)?;
             if let Some(path) = &common.plot {
-                plot(path, &format!("elastic sphere on a rigid plane ({} nodes, {} tets, E = {} kPa, ν = {})", r.nodes, r.tets, common.young * 1e-3, common.poisson), &[(format!("{} nodes, {} tets", r.nodes, r.tets), &r.curve)])?;
+                plot(
+                    path,
+                    &format!("elastic sphere on a rigid plane ({} nodes, {} tets, E = {} kPa, ν = {})", r.nodes, r.tets, common.young * 1e-3, common.poisson),
+                    &[(format!("{} nodes, {} tets", r.nodes, r.tets), &r.curve)],
+                )?;
             }
-            print("sphere-on-plane", &r.curve, serde_json::json!({"nodes": r.nodes, "tets": r.tets, "weight_n": r.weight, "weight_depth_m": r.weight_depth}), common.json)
+            print(
+                "sphere-on-plane",
+                &r.curve,
+                serde_json::json!({"nodes": r.nodes, "tets": r.tets, "weight_n": r.weight, "weight_depth_m": r.weight_depth}),
+                common.json,
+            )
         }
     }
 }

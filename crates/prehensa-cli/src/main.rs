@@ -1,12 +1,12 @@
 //! The `prehensa` command-line tool.
 
+mod bench;
 mod experiment;
 mod export;
 mod hand_args;
 mod plot;
 mod run;
 mod stability;
-mod bench;
 
 use clap::{Parser, Subcommand};
 

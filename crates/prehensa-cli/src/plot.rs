@@ -59,7 +59,11 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 fn label(v: f64) -> String {
     let s = format!("{v:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }
 
 fn escape(s: &str) -> String {
@@ -71,7 +75,10 @@ pub fn svg(title: &str, panels: &[Panel]) -> String {
     let width = PANEL_W * panels.len().max(1) as f64;
     let height = PANEL_H + 28.0;
     let mut out = String::new();
-    let _ = writeln!(out, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="DejaVu Sans, Arial, sans-serif" font-size="12">"#);
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="DejaVu Sans, Arial, sans-serif" font-size="12">"#
+    );
     let _ = writeln!(out, r#"<rect width="{width}" height="{height}" fill="white"/>"#);
     let _ = writeln!(out, r#"<text x="{}" y="18" text-anchor="middle" font-size="14" font-weight="bold">{}</text>"#, width / 2.0, escape(title));
     for (k, panel) in panels.iter().enumerate() {
@@ -85,16 +92,32 @@ pub fn svg(title: &str, panels: &[Panel]) -> String {
         let _ = writeln!(out, r#"<text x="{}" y="{}" text-anchor="middle" font-size="13">{}</text>"#, ox + LEFT + pw / 2.0, oy + 20.0, escape(&panel.title));
         for t in ticks(x0, x1) {
             let x = sx(t);
-            let _ = writeln!(out, r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#e5e7eb"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##, sy(y0), sy(y1), sy(y0) + 16.0, label(t));
+            let _ = writeln!(
+                out,
+                r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#e5e7eb"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
+                sy(y0),
+                sy(y1),
+                sy(y0) + 16.0,
+                label(t)
+            );
         }
         for t in ticks(y0, y1) {
             let y = sy(t);
-            let _ = writeln!(out, r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e7eb"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##, sx(x0), sx(x1), sx(x0) - 6.0, y + 4.0, label(t));
+            let _ = writeln!(
+                out,
+                r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e7eb"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
+                sx(x0),
+                sx(x1),
+                sx(x0) - 6.0,
+                y + 4.0,
+                label(t)
+            );
         }
         let _ = writeln!(out, r##"<rect x="{:.1}" y="{:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#374151"/>"##, sx(x0), sy(y1));
         let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#, ox + LEFT + pw / 2.0, oy + PANEL_H - 10.0, escape(&panel.x_label));
         let (lx, ly) = (ox + 16.0, oy + TOP + ph / 2.0);
-        let _ = writeln!(out, r#"<text x="{lx:.1}" y="{ly:.1}" text-anchor="middle" transform="rotate(-90 {lx:.1} {ly:.1})">{}</text>"#, escape(&panel.y_label));
+        let _ =
+            writeln!(out, r#"<text x="{lx:.1}" y="{ly:.1}" text-anchor="middle" transform="rotate(-90 {lx:.1} {ly:.1})">{}</text>"#, escape(&panel.y_label));
         for (i, s) in panel.series.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
             let pts: Vec<String> = s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|p| format!("{:.1},{:.1}", sx(p.0), sy(p.1))).collect();
@@ -106,16 +129,33 @@ pub fn svg(title: &str, panels: &[Panel]) -> String {
         // The legend on a pale card over the curves, in the corner where the fewest points fall.
         let longest = panel.series.iter().map(|s| s.name.chars().count()).max().unwrap_or(0) as f64;
         let (card_w, card_h) = (34.0 + 6.8 * longest, 16.0 * panel.series.len() as f64 + 4.0);
-        let corners = [(ox + LEFT + 4.0, oy + TOP + 4.0), (ox + LEFT + pw - 4.0 - card_w, oy + TOP + 4.0), (ox + LEFT + pw - 4.0 - card_w, oy + TOP + ph - 4.0 - card_h), (ox + LEFT + 4.0, oy + TOP + ph - 4.0 - card_h)];
-        let covered = |&(cx, cy): &(f64, f64)| panel.series.iter().flat_map(|s| &s.points).filter(|p| (cx..=cx + card_w).contains(&sx(p.0)) && (cy..=cy + card_h).contains(&sy(p.1))).count();
+        let corners = [
+            (ox + LEFT + 4.0, oy + TOP + 4.0),
+            (ox + LEFT + pw - 4.0 - card_w, oy + TOP + 4.0),
+            (ox + LEFT + pw - 4.0 - card_w, oy + TOP + ph - 4.0 - card_h),
+            (ox + LEFT + 4.0, oy + TOP + ph - 4.0 - card_h),
+        ];
+        let covered = |&(cx, cy): &(f64, f64)| {
+            panel.series.iter().flat_map(|s| &s.points).filter(|p| (cx..=cx + card_w).contains(&sx(p.0)) && (cy..=cy + card_h).contains(&sy(p.1))).count()
+        };
         let (cx, cy) = corners.iter().copied().min_by_key(covered).unwrap_or(corners[0]);
         if !panel.series.is_empty() {
-            let _ = writeln!(out, r##"<rect x="{cx:.1}" y="{cy:.1}" width="{card_w:.1}" height="{card_h:.1}" fill="white" fill-opacity="0.9" stroke="#d1d5db"/>"##);
+            let _ =
+                writeln!(out, r##"<rect x="{cx:.1}" y="{cy:.1}" width="{card_w:.1}" height="{card_h:.1}" fill="white" fill-opacity="0.9" stroke="#d1d5db"/>"##);
         }
         for (i, s) in panel.series.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
             let (kx, ky) = (cx + 6.0, cy + 12.0 + 16.0 * i as f64);
-            let _ = writeln!(out, r#"<line x1="{kx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"/><text x="{:.1}" y="{:.1}">{}</text>"#, ky - 4.0, kx + 18.0, ky - 4.0, kx + 24.0, ky, escape(&s.name));
+            let _ = writeln!(
+                out,
+                r#"<line x1="{kx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"/><text x="{:.1}" y="{:.1}">{}</text>"#,
+                ky - 4.0,
+                kx + 18.0,
+                ky - 4.0,
+                kx + 24.0,
+                ky,
+                escape(&s.name)
+            );
         }
     }
     out.push_str("</svg>\n");
@@ -138,7 +178,12 @@ mod tests {
 
     #[test]
     fn a_document_has_every_series() {
-        let panel = |n: &str| Panel { title: n.into(), x_label: "depth (mm)".into(), y_label: "force (N)".into(), series: vec![Series { name: "a & b".into(), points: vec![(0.0, 0.0), (1.0, 2.0), (2.0, f64::NAN)] }] };
+        let panel = |n: &str| Panel {
+            title: n.into(),
+            x_label: "depth (mm)".into(),
+            y_label: "force (N)".into(),
+            series: vec![Series { name: "a & b".into(), points: vec![(0.0, 0.0), (1.0, 2.0), (2.0, f64::NAN)] }],
+        };
         let doc = svg("t", &[panel("one"), panel("two")]);
         assert_eq!(doc.matches("<polyline").count(), 2);
         assert!(doc.contains("a &amp; b") && !doc.contains("NaN"));

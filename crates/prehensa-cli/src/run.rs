@@ -44,9 +44,23 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut report = String::new();
     let spec = hand.spec();
     let _ = writeln!(report, "Prehensa foundation report (the press-brake scenario is not built yet; this runs the hand and grasping pipeline)");
-    let _ = writeln!(report, "\nModel: '{}', {} hand, {} finger joints on the palm, {} links", spec.name, hand.side(), hand.joint_names().len(), hand.link_names().len());
-    let _ = writeln!(report, "  hand length {:.1} mm, palm {:.1} × {:.1} × {:.1} mm, mass {:.3} kg",
-        spec.hand_length() * 1e3, spec.palm.length * 1e3, spec.palm.width * 1e3, spec.palm.thickness * 1e3, hand.multibody().total_mass());
+    let _ = writeln!(
+        report,
+        "\nModel: '{}', {} hand, {} finger joints on the palm, {} links",
+        spec.name,
+        hand.side(),
+        hand.joint_names().len(),
+        hand.link_names().len()
+    );
+    let _ = writeln!(
+        report,
+        "  hand length {:.1} mm, palm {:.1} × {:.1} × {:.1} mm, mass {:.3} kg",
+        spec.hand_length() * 1e3,
+        spec.palm.length * 1e3,
+        spec.palm.width * 1e3,
+        spec.palm.thickness * 1e3,
+        hand.multibody().total_mass()
+    );
 
     let _ = writeln!(report, "\nAnthropometric family (Table TA1.10 FAA hand lengths, Buchholz 1992 ratios):");
     let _ = writeln!(report, "  {:<8} {:>4} {:>10} {:>10} {:>12} {:>9}", "sex", "pct", "length mm", "palm w mm", "index PP mm", "mass kg");
@@ -54,8 +68,16 @@ pub fn run(args: RunArgs) -> Result<()> {
         for p in [5.0, 50.0, 95.0] {
             let h = Hand::from_anthropometry(Side::Right, None, Some((sex, p)))?;
             let s = h.spec();
-            let _ = writeln!(report, "  {:<8} {:>4} {:>10.1} {:>10.1} {:>12.1} {:>9.3}", format!("{sex:?}").to_lowercase(), p,
-                s.hand_length() * 1e3, s.palm.width * 1e3, s.finger(Finger::Index).segments[0].length * 1e3, h.multibody().total_mass());
+            let _ = writeln!(
+                report,
+                "  {:<8} {:>4} {:>10.1} {:>10.1} {:>12.1} {:>9.3}",
+                format!("{sex:?}").to_lowercase(),
+                p,
+                s.hand_length() * 1e3,
+                s.palm.width * 1e3,
+                s.finger(Finger::Index).segments[0].length * 1e3,
+                h.multibody().total_mass()
+            );
         }
     }
 
@@ -102,21 +124,32 @@ pub fn run(args: RunArgs) -> Result<()> {
         let _ = writeln!(report, "    {:<7} {:>7.1} {:>7.1} {:>7.1}", f.name(), t[0], t[1], t[2]);
     }
     let _ = writeln!(report, "  fingertip IK tracking: worst error {worst:.2e} m over {n} samples");
-    let _ = writeln!(report, "  median time: forward kinematics {:.2} µs, IK (5 fingers) {:.2} µs",
-        median(fk_times) * 1e6, median(ik_times) * 1e6);
+    let _ = writeln!(report, "  median time: forward kinematics {:.2} µs, IK (5 fingers) {:.2} µs", median(fk_times) * 1e6, median(ik_times) * 1e6);
 
     // The dynamic hand: tracked through the implicit couplings on a fast recorded-style motion.
     let _ = writeln!(report, "\nTracked hand (6D palm spring + joint PD, Table III.4 gains, 1 ms step, 1.5 s of 2 m/s / 720°/s motion):");
     for (k, b, label) in [(1.0, 1.0, "Table III.4 gains"), (100.0, 10.0, "stiffness ×100, ξ = 1")] {
         let s = track_fast_motion(&hand, 1e-3, k, b, 1.5)?;
-        let _ = writeln!(report, "  {label:<22} palm lag rms {:.1} mm / max {:.1} mm, rotation rms {:.2}° / max {:.2}°, joints rms {:.2}°, rollbacks {}, median step {:.1} µs",
-            s.rms_position * 1e3, s.max_position * 1e3, s.rms_orientation.to_degrees(), s.max_orientation.to_degrees(), s.rms_joint.to_degrees(), s.fallbacks, s.median_step_s * 1e6);
+        let _ = writeln!(
+            report,
+            "  {label:<22} palm lag rms {:.1} mm / max {:.1} mm, rotation rms {:.2}° / max {:.2}°, joints rms {:.2}°, rollbacks {}, median step {:.1} µs",
+            s.rms_position * 1e3,
+            s.max_position * 1e3,
+            s.rms_orientation.to_degrees(),
+            s.max_orientation.to_degrees(),
+            s.rms_joint.to_degrees(),
+            s.fallbacks,
+            s.median_step_s * 1e6
+        );
     }
     let (k, b) = design_gains(1e-3, hand.multibody().total_mass(), 1.0);
     let st = analyse(hand.multibody().total_mass(), k, b, 1e-3, Scheme::Implicit);
     let ex = analyse(hand.multibody().total_mass(), k * 100.0, b * 10.0, 1e-3, Scheme::Explicit);
-    let _ = writeln!(report, "  palm coupling k = {k:.0} N/m, b = {b:.1} N·s/m: spectral radius {:.6} (implicit step); stiffness ×100 under explicit Euler would give {:.3}",
-        st.spectral_radius, ex.spectral_radius);
+    let _ = writeln!(
+        report,
+        "  palm coupling k = {k:.0} N/m, b = {b:.1} N·s/m: spectral radius {:.6} (implicit step); stiffness ×100 under explicit Euler would give {:.3}",
+        st.spectral_radius, ex.spectral_radius
+    );
 
     // Grasping: the frictional contact pipeline end to end on the padded hand.
     let _ = writeln!(report, "\nGrasping (padded hand, frictional contact with exact Coulomb cones, 1 ms step):");
@@ -129,8 +162,16 @@ pub fn run(args: RunArgs) -> Result<()> {
         let _ = writeln!(report, "  pinch of a {mass} kg cylinder at {grip:.3} N per finger, μ = {mu} (threshold m g / 2F = {threshold}): {outcome}");
     }
     let g = PowerGrasp { duration: 2.0, ..Default::default() }.run(&hand)?;
-    let _ = writeln!(report, "  power grasp of a 0.3 kg cylinder, 2 s hold: {}, drift {:.1e} m, penetration {:.1e} m, {:.0} pressing contacts, median step {:.0} µs; {} on opening",
-        if g.held { "held" } else { "not held" }, g.drift, g.max_penetration, g.mean_contacts, g.median_step_s * 1e6, if g.dropped { "released" } else { "still held" });
+    let _ = writeln!(
+        report,
+        "  power grasp of a 0.3 kg cylinder, 2 s hold: {}, drift {:.1e} m, penetration {:.1e} m, {:.0} pressing contacts, median step {:.0} µs; {} on opening",
+        if g.held { "held" } else { "not held" },
+        g.drift,
+        g.max_penetration,
+        g.mean_contacts,
+        g.median_step_s * 1e6,
+        if g.dropped { "released" } else { "still held" }
+    );
 
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let urdf = args.out.join(format!("hand-{}.urdf", hand.side()));

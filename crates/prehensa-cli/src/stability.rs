@@ -92,10 +92,15 @@ pub fn stability(args: StabilityArgs) -> Result<()> {
     }
     println!("Coupling m ẍ + b ẋ + k x = 0 with m = {} kg, k = {} N/m, b = {} N·s/m, h = {} s", r.mass, r.stiffness, r.damping, r.period);
     println!("\nContinuous time, m r² + b r + k = 0:");
-    println!("  Routh–Hurwitz: {} (a second-order polynomial is stable iff all its coefficients are positive)",
-        if r.continuous_stable { "stable" } else { "NOT stable" });
-    println!("  damping ratio ξ = b / (2√(km)) = {:.4}: {} (b ≥ 2√(km) is the no-overshoot condition, not a stability condition)",
-        r.damping_ratio, if r.overshoot_free { "no overshoot" } else { "overshoots" });
+    println!(
+        "  Routh–Hurwitz: {} (a second-order polynomial is stable iff all its coefficients are positive)",
+        if r.continuous_stable { "stable" } else { "NOT stable" }
+    );
+    println!(
+        "  damping ratio ξ = b / (2√(km)) = {:.4}: {} (b ≥ 2√(km) is the no-overshoot condition, not a stability condition)",
+        r.damping_ratio,
+        if r.overshoot_free { "no overshoot" } else { "overshoots" }
+    );
     let scheme_text = match scheme {
         Scheme::Explicit => "explicit Euler: x⁺ = x + h v, v⁺ = v + h a(x, v)",
         Scheme::Central => "thesis Eq. III-94: (2m + bh + 2kh²) x⁺ − 4m x + (2m − bh) x⁻ = 0",
@@ -105,7 +110,11 @@ pub fn stability(args: StabilityArgs) -> Result<()> {
     println!("  characteristic polynomial z² + ({:.9}) z + ({:.9})", r.characteristic[1], r.characteristic[2]);
     println!("  Jury: {} (P(1) > 0, P(−1) > 0, |a0| < a2)", if r.discrete_stable { "stable" } else { "NOT stable" });
     println!("  poles: {} and {}", r.poles[0], r.poles[1]);
-    println!("  spectral radius: {:.9} (error ×{:.6} per step; {})", r.spectral_radius, r.spectral_radius,
-        if r.spectral_radius < 1.0 { "decays" } else { "grows" });
+    println!(
+        "  spectral radius: {:.9} (error ×{:.6} per step; {})",
+        r.spectral_radius,
+        r.spectral_radius,
+        if r.spectral_radius < 1.0 { "decays" } else { "grows" }
+    );
     Ok(())
 }

@@ -24,7 +24,9 @@ fn kinematics_and_dynamics(c: &mut Criterion) {
     let q: Vec<f64> = hand.joint_limits().iter().map(|(lo, hi)| lo + 0.4 * (hi - lo)).collect();
     let mut ks = KinematicsState::new(body);
     c.bench_function("hand forward kinematics (20 joints)", |b| b.iter(|| forward_kinematics_into(body, black_box(&q), &mut ks)));
-    c.bench_function("hand mass matrix + Cholesky (26 DOF)", |b| b.iter(|| mass_matrix(body, Base::Free, black_box(&q)).cholesky().expect("positive definite")));
+    c.bench_function("hand mass matrix + Cholesky (26 DOF)", |b| {
+        b.iter(|| mass_matrix(body, Base::Free, black_box(&q)).cholesky().expect("positive definite"))
+    });
 }
 
 fn contact(c: &mut Criterion) {
@@ -38,7 +40,9 @@ fn contact(c: &mut Criterion) {
     let a = Matrix3::new(1.0, 0.2, -0.3, 0.1, 0.8, 0.25, -0.2, 0.3, 0.9);
     let w = a * a.transpose() + Matrix3::identity() * 0.5;
     let q = Vector3::new(-1.0, 2.0, -1.5);
-    c.bench_function("local Coulomb solve (sliding, coupled block)", |b| b.iter(|| solve_local(black_box(&w), black_box(&q), FrictionCoefficients::same(0.5), &Vector3::zeros())));
+    c.bench_function("local Coulomb solve (sliding, coupled block)", |b| {
+        b.iter(|| solve_local(black_box(&w), black_box(&q), FrictionCoefficients::same(0.5), &Vector3::zeros()))
+    });
 }
 
 fn refit(c: &mut Criterion) {

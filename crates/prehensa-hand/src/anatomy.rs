@@ -112,10 +112,7 @@ pub fn dof_index(finger: Finger, k: usize) -> usize {
 
 /// The 20 joint names in joint-vector (and URDF) order.
 pub fn joint_names() -> Vec<String> {
-    Finger::ALL
-        .iter()
-        .flat_map(|f| f.joint_keys().into_iter().map(move |k| format!("{}_{k}", f.name())))
-        .collect()
+    Finger::ALL.iter().flat_map(|f| f.joint_keys().into_iter().map(move |k| format!("{}_{k}", f.name()))).collect()
 }
 
 /// Name of a finger's fingertip frame.

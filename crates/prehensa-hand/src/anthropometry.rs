@@ -17,13 +17,7 @@ use crate::spec::{FingerSpec, HandSpec, PadMaterial, PadsSpec, PalmPadSpec, Palm
 
 /// Segment length / hand length, proximal to distal, Buchholz et al. (1992) Table 2.
 /// The thumb's three are metacarpal, proximal and distal phalanx.
-pub const SEGMENT_RATIOS: [[f64; 3]; 5] = [
-    [0.251, 0.196, 0.158],
-    [0.245, 0.143, 0.097],
-    [0.266, 0.170, 0.108],
-    [0.244, 0.165, 0.107],
-    [0.204, 0.117, 0.093],
-];
+pub const SEGMENT_RATIOS: [[f64; 3]; 5] = [[0.251, 0.196, 0.158], [0.245, 0.143, 0.097], [0.266, 0.170, 0.108], [0.244, 0.165, 0.107], [0.204, 0.117, 0.093]];
 
 /// Metacarpal length / hand length of the four long fingers (index…little), Buchholz et al. (1992);
 /// used only to stagger the MCP joints along the palm.
@@ -76,11 +70,8 @@ pub const TABLE_III_2_LIMITS_DEG: [[(f64, f64); 4]; 5] = [
 /// Palm pads (thenar, hypothenar, metacarpo-phalangeal), centred on the palmar face: centre and
 /// semi-axes as fractions of palm length, width and thickness (modelling choice after the pad
 /// anatomy of thesis Fig. I.19; see `docs/pads.md`).
-const PALM_PAD_FRACTIONS: [([f64; 3], [f64; 3]); 3] = [
-    ([-0.20, 0.25, -0.5], [0.25, 0.15, 0.35]),
-    ([-0.10, -0.30, -0.5], [0.30, 0.12, 0.30]),
-    ([0.36, 0.02, -0.5], [0.10, 0.42, 0.30]),
-];
+const PALM_PAD_FRACTIONS: [([f64; 3], [f64; 3]); 3] =
+    [([-0.20, 0.25, -0.5], [0.25, 0.15, 0.35]), ([-0.10, -0.30, -0.5], [0.30, 0.12, 0.30]), ([0.36, 0.02, -0.5], [0.10, 0.42, 0.30])];
 
 /// Default pads: human tissue, 4 cells across an ellipsoid, 1 through a shell, 0.5 mm attachment —
 /// the real-time meshing (4 320 tetrahedra for the whole hand; the pulp's force at 2.5 mm is

@@ -218,7 +218,14 @@ fn two_hands_sheet(steps: usize, warmup: usize) -> Result<SceneBench, String> {
     scene.add_hand("left", left, FingerControl::JointPd, 1.0, 1.0, Pose::new(turned, Vector3::new(-0.06, 0.0, height)));
     let size = Vector3::new(0.5, 0.3, 0.001);
     let sheet_z = height - palmar + 0.5 * size[2] + 2e-4;
-    scene.add_body(SceneBody { name: "sheet".into(), shape: BodyShape::Box(size), mass: 7850.0 * size.product(), pose: Pose::from_translation(Vector3::new(0.0, 0.0, sheet_z)), device: None, material: "steel".into() });
+    scene.add_body(SceneBody {
+        name: "sheet".into(),
+        shape: BodyShape::Box(size),
+        mass: 7850.0 * size.product(),
+        pose: Pose::from_translation(Vector3::new(0.0, 0.0, sheet_z)),
+        device: None,
+        material: "steel".into(),
+    });
     let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
     for name in ["right", "left"] {
         sim.place_hand(name, &q).map_err(|e| e.to_string())?;
@@ -248,19 +255,35 @@ fn sphere_plane(steps: usize, warmup: usize) -> Result<Vec<SceneBench>, String> 
             let material = Material { young: 1.0e7, poisson: 0.49 };
             let compliance = SurfaceCompliance::compute(&mesh, &material, Formulation::AverageNodalPressure, &fixed).map_err(|e| e.to_string())?;
             let weld = |name: &str, shape: Option<prehensa_sim::Shape>, inertia: Inertia| {
-                MultiBody::new(name, vec![Body {
-                    name: name.into(),
-                    parent: None,
-                    joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-                    inertia,
-                    geometries: shape.into_iter().map(|shape| prehensa_sim::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() }).collect(),
-                }])
+                MultiBody::new(
+                    name,
+                    vec![Body {
+                        name: name.into(),
+                        parent: None,
+                        joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
+                        inertia,
+                        geometries: shape
+                            .into_iter()
+                            .map(|shape| prehensa_sim::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() })
+                            .collect(),
+                    }],
+                )
                 .expect("one body is a tree")
             };
             let mut model = Model::new(
                 vec![
-                    ArticulationModel { name: "plane".into(), body: weld("plane", Some(prehensa_sim::Shape::HalfSpace), Inertia::zero()), base: Base::Fixed, joint_damping: vec![] },
-                    ArticulationModel { name: "ball".into(), body: weld("ball", None, Inertia::solid_sphere(mass, radius)), base: Base::Free, joint_damping: vec![] },
+                    ArticulationModel {
+                        name: "plane".into(),
+                        body: weld("plane", Some(prehensa_sim::Shape::HalfSpace), Inertia::zero()),
+                        base: Base::Fixed,
+                        joint_damping: vec![],
+                    },
+                    ArticulationModel {
+                        name: "ball".into(),
+                        body: weld("ball", None, Inertia::solid_sphere(mass, radius)),
+                        base: Base::Free,
+                        joint_damping: vec![],
+                    },
                 ],
                 StepOptions::default(),
             )

@@ -32,7 +32,12 @@ pub fn build_multibody(spec: &HandSpec, side: Side) -> MultiBody {
         parent: None,
         joint: Joint { name: "palm_root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
         inertia: Inertia::solid_box(spec.tissue_density, palm_size, Vector3::zeros()),
-        geometries: vec![Geometry { name: "palm_box".into(), shape: Shape::Box { half_extents: palm_size * 0.5 }, pose: Pose::identity(), material: SKIN.into() }],
+        geometries: vec![Geometry {
+            name: "palm_box".into(),
+            shape: Shape::Box { half_extents: palm_size * 0.5 },
+            pose: Pose::identity(),
+            material: SKIN.into(),
+        }],
     });
     for finger in Finger::ALL {
         let f = spec.finger(finger);
@@ -76,16 +81,16 @@ pub fn build_multibody(spec: &HandSpec, side: Side) -> MultiBody {
         bodies.push(Body {
             name: tip_name(finger),
             parent: Some(parent),
-            joint: Joint {
-                name: format!("{name}_tip_fixed"),
-                kind: JointKind::Fixed,
-                placement: Pose::from_translation(Vector3::new(offset, 0.0, 0.0)),
-            },
+            joint: Joint { name: format!("{name}_tip_fixed"), kind: JointKind::Fixed, placement: Pose::from_translation(Vector3::new(offset, 0.0, 0.0)) },
             inertia: Inertia::zero(),
             geometries: vec![],
         });
     }
     let model_name = format!("prehensa_{}_hand", side);
     let described = MultiBody::new(model_name.clone(), bodies).expect("a validated hand spec builds a valid tree");
-    if side == spec.side { described } else { described.mirrored_y(model_name) }
+    if side == spec.side {
+        described
+    } else {
+        described.mirrored_y(model_name)
+    }
 }

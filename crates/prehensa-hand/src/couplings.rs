@@ -91,11 +91,7 @@ pub fn apply_couplings(q_partial: &[f64], measured: &[bool], limits: &[(f64, f64
     // Long fingers with nothing measured follow their neighbours.
     for i in 1..5 {
         if base_flexion[i].is_none() {
-            let neighbours: Vec<f64> = [i - 1, i + 1]
-                .into_iter()
-                .filter(|&n| (1..5).contains(&n))
-                .filter_map(|n| base_flexion[n])
-                .collect();
+            let neighbours: Vec<f64> = [i - 1, i + 1].into_iter().filter(|&n| (1..5).contains(&n)).filter_map(|n| base_flexion[n]).collect();
             let mean = if neighbours.is_empty() { 0.0 } else { neighbours.iter().sum::<f64>() / neighbours.len() as f64 };
             base_flexion[i] = Some(mean);
         }

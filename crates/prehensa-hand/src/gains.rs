@@ -82,7 +82,11 @@ impl Pole {
 
 impl fmt::Display for Pole {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.im == 0.0 { write!(f, "{:.9}", self.re) } else { write!(f, "{:.9} {} {:.9}i", self.re, if self.im < 0.0 { '−' } else { '+' }, self.im.abs()) }
+        if self.im == 0.0 {
+            write!(f, "{:.9}", self.re)
+        } else {
+            write!(f, "{:.9} {} {:.9}i", self.re, if self.im < 0.0 { '−' } else { '+' }, self.im.abs())
+        }
     }
 }
 

@@ -14,8 +14,8 @@ use crate::anthropometry::{hand_from_length, hand_from_percentile, Anthropometry
 use crate::build::build_multibody;
 use crate::couplings::{apply_couplings, equality_couplings};
 use crate::model_file::{load_hand_spec, parse_hand_spec};
-use prehensa_sim::config::ConfigError;
 use crate::spec::HandSpec;
+use prehensa_sim::config::ConfigError;
 
 /// The bundled default model (Table III.2 limits, Table III.3 lengths).
 pub const DEFAULT_MODEL_TOML: &str = include_str!("../../../models/hand-default.toml");
@@ -167,10 +167,8 @@ impl Hand {
         let all_couplings = if couplings { equality_couplings() } else { Vec::new() };
         // Restarts: mid-range, then fractions of each range, for chains whose first start ends on
         // a limit-bound local minimum.
-        let restarts: Vec<Vec<f64>> = [0.5, 0.2, 0.8, 0.35, 0.65, 0.05, 0.95]
-            .iter()
-            .map(|t| limits.iter().map(|(lo, hi)| lo + t * (hi - lo)).collect())
-            .collect();
+        let restarts: Vec<Vec<f64>> =
+            [0.5, 0.2, 0.8, 0.35, 0.65, 0.05, 0.95].iter().map(|t| limits.iter().map(|(lo, hi)| lo + t * (hi - lo)).collect()).collect();
         let options = IkOptions { tolerance, restarts, ..Default::default() };
         let mut q = q0.to_vec();
         let mut errors = [0.0; 5];

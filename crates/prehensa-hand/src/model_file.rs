@@ -104,7 +104,8 @@ pub fn parse_hand_spec(text: &str, file: &str) -> Result<HandSpec, ConfigError> 
     let finger_pads = read_finger_pads(&mut r, &root);
     let pads = read_pads(&mut r, &root);
     r.finish(file, WHAT)?;
-    let fingers: [FingerSpec; 5] = fingers.into_iter().map(|f| f.expect("no problems means every finger was read")).collect::<Vec<_>>().try_into().expect("five fingers");
+    let fingers: [FingerSpec; 5] =
+        fingers.into_iter().map(|f| f.expect("no problems means every finger was read")).collect::<Vec<_>>().try_into().expect("five fingers");
     let mut pads = pads.expect("checked");
     // A segment the file gives no pad for gets the thesis's, from its size.
     let derived = PadsSpec::derived_finger_pads(&fingers);
@@ -170,7 +171,13 @@ fn read_finger_pads(r: &mut Reader, root: &Table) -> [[Option<Option<FingerPadSp
                         continue;
                     }
                     match (start, length, inner, outer, arc) {
-                        (Some(st), Some(l), Some(i), Some(o), Some(a)) => Some(Some(FingerPadSpec::Shell { start: st * 1e-3, length: l * 1e-3, inner_radius: i * 1e-3, outer_radius: o * 1e-3, arc: a.to_radians() })),
+                        (Some(st), Some(l), Some(i), Some(o), Some(a)) => Some(Some(FingerPadSpec::Shell {
+                            start: st * 1e-3,
+                            length: l * 1e-3,
+                            inner_radius: i * 1e-3,
+                            outer_radius: o * 1e-3,
+                            arc: a.to_radians(),
+                        })),
                         _ => None,
                     }
                 }
@@ -222,7 +229,15 @@ fn read_pads(r: &mut Reader, root: &Table) -> Option<PadsSpec> {
         pads.try_into().ok()
     });
     // The finger pads are read by `read_finger_pads` and filled in once the fingers are known.
-    Some(PadsSpec { material: material?, young: young?, resolution: resolution?, shell_resolution: shell_resolution?, attach_distance: attach? * 1e-3, palm: palm?, fingers: [[None; 3]; 5] })
+    Some(PadsSpec {
+        material: material?,
+        young: young?,
+        resolution: resolution?,
+        shell_resolution: shell_resolution?,
+        attach_distance: attach? * 1e-3,
+        palm: palm?,
+        fingers: [[None; 3]; 5],
+    })
 }
 
 /// Reads and checks a model file.
@@ -271,7 +286,11 @@ pub fn write_hand_spec(spec: &HandSpec) -> String {
                 Some(FingerPadSpec::Shell { start, length, inner_radius, outer_radius, arc }) => writeln!(
                     out,
                     "{head}\nkind = \"shell\"\nstart_mm = {}\nlength_mm = {}\ninner_radius_mm = {}\nouter_radius_mm = {}\narc_deg = {}",
-                    mm(*start), mm(*length), mm(*inner_radius), mm(*outer_radius), deg(*arc)
+                    mm(*start),
+                    mm(*length),
+                    mm(*inner_radius),
+                    mm(*outer_radius),
+                    deg(*arc)
                 ),
             };
         }
@@ -282,7 +301,8 @@ pub fn write_hand_spec(spec: &HandSpec) -> String {
         let rpy = f.base_rpy.map(deg);
         let _ = writeln!(out, "\n[{name}]\nbase_position_mm = [{}, {}, {}]\nbase_rpy_deg = [{}, {}, {}]", b[0], b[1], b[2], rpy[0], rpy[1], rpy[2]);
         for (seg, s) in f.finger.segment_names().iter().zip(&f.segments) {
-            let _ = writeln!(out, "{seg} = {{ length_mm = {}, bone_radius_mm = {}, flesh_radius_mm = {} }}", mm(s.length), mm(s.bone_radius), mm(s.flesh_radius));
+            let _ =
+                writeln!(out, "{seg} = {{ length_mm = {}, bone_radius_mm = {}, flesh_radius_mm = {} }}", mm(s.length), mm(s.bone_radius), mm(s.flesh_radius));
         }
         let _ = writeln!(out, "[{name}.limits_deg]");
         for (key, (lo, hi)) in f.finger.joint_keys().iter().zip(&f.limits) {

@@ -3,7 +3,7 @@
 //! phalanx, and the thenar, hypothenar and metacarpo-phalangeal palm pads (thesis §I.5, §IV.4).
 
 use nalgebra::Vector3;
-use prehensa_sim::fem::indentation::{indentation_curve, Indenter, IndentationPoint};
+use prehensa_sim::fem::indentation::{indentation_curve, IndentationPoint, Indenter};
 use prehensa_sim::fem::{FemError, Formulation, Material, TetMesh};
 use prehensa_sim::se3::rotation_about_axis;
 
@@ -110,9 +110,19 @@ impl Hand {
                 };
                 let fixed: Vec<usize> = (0..mesh.nodes().len()).filter(|&v| distance_to_axis(&mesh.nodes()[v], seg.length) <= on_bone + attach).collect();
                 if fixed.is_empty() {
-                    return Err(FemError::Solve(prehensa_sim::fem::SolveError::Input(format!("pad {}_{seg_name}: no node lies within {attach} m of the bone, nothing holds it (move it onto the bone)", finger.name()))));
+                    return Err(FemError::Solve(prehensa_sim::fem::SolveError::Input(format!(
+                        "pad {}_{seg_name}: no node lies within {attach} m of the bone, nothing holds it (move it onto the bone)",
+                        finger.name()
+                    ))));
                 }
-                out.push(Pad { name: format!("{}_{seg_name}_pad", finger.name()), link: format!("{}_{seg_name}", finger.name()), mesh, fixed, material, formulation });
+                out.push(Pad {
+                    name: format!("{}_{seg_name}_pad", finger.name()),
+                    link: format!("{}_{seg_name}", finger.name()),
+                    mesh,
+                    fixed,
+                    material,
+                    formulation,
+                });
             }
         }
         let half = Vector3::new(spec.palm.length, spec.palm.width, spec.palm.thickness) * 0.5;
@@ -229,7 +239,11 @@ pub fn plate_compression(pad: &Pad, depths: &[f64], plate_angle: f64) -> Result<
     // Palmar is −z: the plate moves dorsally (+z), tilted about the flexion axis (y).
     let push = rotation_about_axis(&Vector3::y(), -plate_angle) * Vector3::z();
     let free: Vec<usize> = pad.mesh.boundary_nodes().into_iter().filter(|v| pad.fixed.binary_search(v).is_err()).collect();
-    let first = free.iter().map(|&v| pad.mesh.nodes()[v]).min_by(|a, b| a.dot(&push).total_cmp(&b.dot(&push))).ok_or_else(|| prehensa_sim::fem::SolveError::Input("the pad has no free surface".into()))?;
+    let first = free
+        .iter()
+        .map(|&v| pad.mesh.nodes()[v])
+        .min_by(|a, b| a.dot(&push).total_cmp(&b.dot(&push)))
+        .ok_or_else(|| prehensa_sim::fem::SolveError::Input("the pad has no free surface".into()))?;
     let plate = Indenter::Plane { point: first, normal: push };
     Ok(indentation_curve(&pad.mesh, &pad.material, pad.formulation, &pad.fixed, &plate, &push, &free, depths)?)
 }

@@ -5,10 +5,10 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
+use prehensa_sim::collision::MeshShape;
 use prehensa_sim::config::{ConfigError, Problem, Reader};
 use prehensa_sim::coupling::SpatialSpring;
 use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
-use prehensa_sim::collision::MeshShape;
 use prehensa_sim::{Inertia, Pose, Shape};
 use toml::{Table, Value};
 
@@ -140,7 +140,15 @@ pub struct Scene {
 
 impl Default for Scene {
     fn default() -> Self {
-        Scene { timestep: 1e-3, gravity: Vector3::new(0.0, 0.0, -9.81), hands: Vec::new(), bodies: Vec::new(), fixed: Vec::new(), friction: FrictionTable::standard(), max_speed: 1e4 }
+        Scene {
+            timestep: 1e-3,
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            hands: Vec::new(),
+            bodies: Vec::new(),
+            fixed: Vec::new(),
+            friction: FrictionTable::standard(),
+            max_speed: 1e4,
+        }
     }
 }
 
@@ -229,7 +237,21 @@ impl Scene {
                 scene.gravity = Vector3::from(g);
             }
         }
-        let hand_keys = ["name", "side", "model", "hand_length_m", "sex", "percentile", "control", "gain_scale", "damping_scale", "palm_position_m", "palm_rpy_deg", "pads", "self_collision"];
+        let hand_keys = [
+            "name",
+            "side",
+            "model",
+            "hand_length_m",
+            "sex",
+            "percentile",
+            "control",
+            "gain_scale",
+            "damping_scale",
+            "palm_position_m",
+            "palm_rpy_deg",
+            "pads",
+            "self_collision",
+        ];
         for (p, t) in entries(&mut r, &root, "hand") {
             r.unknown_keys(t, &p, &hand_keys);
             let name = r.string(t, &p, "name");
@@ -262,7 +284,9 @@ impl Scene {
                     None => None,
                 }
             });
-            if let (Some(name), Some(hand), Some(control), Some(gain_scale), Some(damping_scale), Some(pose)) = (name, hand, control, gain_scale, damping_scale, pose) {
+            if let (Some(name), Some(hand), Some(control), Some(gain_scale), Some(damping_scale), Some(pose)) =
+                (name, hand, control, gain_scale, damping_scale, pose)
+            {
                 scene.add_hand(&name, hand, control, gain_scale, damping_scale, pose);
                 let added = scene.hands.last_mut().expect("just added");
                 if let Some(pads) = boolean_or(&mut r, t, &p, "pads", true) {
@@ -273,7 +297,8 @@ impl Scene {
                 }
             }
         }
-        let body_keys = ["name", "shape", "size_m", "radius_m", "length_m", "file", "scale", "profile_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
+        let body_keys =
+            ["name", "shape", "size_m", "radius_m", "length_m", "file", "scale", "profile_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
         for (p, t) in entries(&mut r, &root, "body") {
             r.unknown_keys(t, &p, &body_keys);
             let name = r.string(t, &p, "name");
@@ -324,7 +349,13 @@ impl Scene {
                 }
             }
         }
-        let mut names: Vec<&str> = scene.hands.iter().map(|h| h.name.as_str()).chain(scene.bodies.iter().map(|b| b.name.as_str())).chain(scene.fixed.iter().map(|f| f.name.as_str())).collect();
+        let mut names: Vec<&str> = scene
+            .hands
+            .iter()
+            .map(|h| h.name.as_str())
+            .chain(scene.bodies.iter().map(|b| b.name.as_str()))
+            .chain(scene.fixed.iter().map(|f| f.name.as_str()))
+            .collect();
         names.sort_unstable();
         for w in names.windows(2) {
             if w[0] == w[1] {
@@ -361,7 +392,10 @@ pub fn shape_inertia(shape: &BodyShape, mass: f64) -> Inertia {
 fn read_shape(r: &mut Reader, t: &Table, p: &str, folder: &Path, allowed: &[&str]) -> Option<Shape> {
     let kind = r.string(t, p, "shape")?;
     if !allowed.contains(&kind.as_str()) {
-        r.problem(&format!("{p}.shape"), format!("expected one of {}, got \"{kind}\"", allowed.iter().map(|a| format!("\"{a}\"")).collect::<Vec<_>>().join(", ")));
+        r.problem(
+            &format!("{p}.shape"),
+            format!("expected one of {}, got \"{kind}\"", allowed.iter().map(|a| format!("\"{a}\"")).collect::<Vec<_>>().join(", ")),
+        );
         return None;
     }
     match kind.as_str() {
@@ -378,7 +412,13 @@ fn read_shape(r: &mut Reader, t: &Table, p: &str, folder: &Path, allowed: &[&str
         "cylinder" | "capsule" => {
             let radius = r.positive(t, p, "radius_m", "radius in m");
             let length = r.positive(t, p, "length_m", "length in m");
-            radius.zip(length).map(|(radius, l)| if kind == "cylinder" { Shape::Cylinder { radius, half_length: 0.5 * l } } else { Shape::Capsule { radius, half_length: 0.5 * l } })
+            radius.zip(length).map(|(radius, l)| {
+                if kind == "cylinder" {
+                    Shape::Cylinder { radius, half_length: 0.5 * l }
+                } else {
+                    Shape::Capsule { radius, half_length: 0.5 * l }
+                }
+            })
         }
         "mesh" => {
             let file = r.string(t, p, "file")?;

@@ -4,9 +4,9 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use prehensa_sim::coupling::{add_base_coupling, clamp_wrench};
 use prehensa_sim::dynamics::Base;
+use prehensa_sim::fem::FemError;
 use prehensa_sim::step::{detect_contacts, step_into, Actuation, Contact, ContactKey, Inputs, StepReport};
 use prehensa_sim::world::{ArticulationModel, ContactOptions, Model, ModelError, State, StepOptions};
-use prehensa_sim::fem::FemError;
 use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose};
 use thiserror::Error;
 
@@ -108,13 +108,16 @@ pub struct HandState {
 
 fn body_multibody(name: &str, shape: &BodyShape, mass: f64, material: &str) -> MultiBody {
     let geometry = shape.shape();
-    MultiBody::new(name, vec![Body {
-        name: name.into(),
-        parent: None,
-        joint: Joint { name: format!("{name}_free"), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia: shape_inertia(shape, mass),
-        geometries: vec![Geometry { name: format!("{name}_shape"), shape: geometry, pose: Pose::identity(), material: material.into() }],
-    }])
+    MultiBody::new(
+        name,
+        vec![Body {
+            name: name.into(),
+            parent: None,
+            joint: Joint { name: format!("{name}_free"), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia: shape_inertia(shape, mass),
+            geometries: vec![Geometry { name: format!("{name}_shape"), shape: geometry, pose: Pose::identity(), material: material.into() }],
+        }],
+    )
     .expect("a single body is a valid tree")
 }
 
@@ -143,7 +146,12 @@ impl Simulation {
         }
         let mut bodies = Vec::new();
         for b in &scene.bodies {
-            articulations.push(ArticulationModel { name: b.name.clone(), body: body_multibody(&b.name, &b.shape, b.mass, &b.material), base: Base::Free, joint_damping: vec![] });
+            articulations.push(ArticulationModel {
+                name: b.name.clone(),
+                body: body_multibody(&b.name, &b.shape, b.mass, &b.material),
+                base: Base::Free,
+                joint_damping: vec![],
+            });
             poses.push(b.pose);
             bodies.push(SimBody {
                 name: b.name.clone(),
@@ -157,13 +165,24 @@ impl Simulation {
         }
         if !scene.fixed.is_empty() {
             // Every fixed shape on one welded body.
-            let geometries = scene.fixed.iter().map(|f| Geometry { name: f.name.clone(), shape: f.shape.clone(), pose: f.pose, material: f.material.clone() }).collect();
-            let world = MultiBody::new(WORLD, vec![Body { name: WORLD.into(), parent: None, joint: Joint { name: format!("{WORLD}_weld"), kind: JointKind::Fixed, placement: Pose::identity() }, inertia: Inertia::zero(), geometries }])
-                .map_err(|e| SimulationError::Model(ModelError::Contact(e.to_string())))?;
+            let geometries =
+                scene.fixed.iter().map(|f| Geometry { name: f.name.clone(), shape: f.shape.clone(), pose: f.pose, material: f.material.clone() }).collect();
+            let world = MultiBody::new(
+                WORLD,
+                vec![Body {
+                    name: WORLD.into(),
+                    parent: None,
+                    joint: Joint { name: format!("{WORLD}_weld"), kind: JointKind::Fixed, placement: Pose::identity() },
+                    inertia: Inertia::zero(),
+                    geometries,
+                }],
+            )
+            .map_err(|e| SimulationError::Model(ModelError::Contact(e.to_string())))?;
             articulations.push(ArticulationModel { name: WORLD.into(), body: world, base: Base::Fixed, joint_damping: vec![] });
             poses.push(Pose::identity());
         }
-        let mut model = Model::new(articulations, StepOptions { timestep: scene.timestep, gravity: scene.gravity, max_speed: scene.max_speed, ..Default::default() })?;
+        let mut model =
+            Model::new(articulations, StepOptions { timestep: scene.timestep, gravity: scene.gravity, max_speed: scene.max_speed, ..Default::default() })?;
         model.friction = scene.friction.clone();
         let cache = default_cache_dir();
         for (h, sh) in scene.hands.iter().zip(&hands) {
@@ -369,10 +388,13 @@ impl Simulation {
     pub fn contacts(&mut self, options: Option<&ContactOptions>) -> Vec<NamedContact> {
         let options = options.unwrap_or(&self.model.options.contact).clone();
         let found = detect_contacts(&self.model, &options, &mut self.state);
-        found.into_iter().map(|contact| {
-            let (a, b) = self.contact_sides(&contact);
-            NamedContact { a, b, contact }
-        }).collect()
+        found
+            .into_iter()
+            .map(|contact| {
+                let (a, b) = self.contact_sides(&contact);
+                NamedContact { a, b, contact }
+            })
+            .collect()
     }
 
     /// The two sides of a contact by name: `articulation/geometry` for a rigid shape (a fixed

@@ -145,7 +145,9 @@ impl PadsSpec {
     /// The thesis's finger pads for these fingers ([`FingerPadSpec::derived`]; none on the thumb
     /// metacarpal).
     pub fn derived_finger_pads(fingers: &[FingerSpec; 5]) -> [[Option<FingerPadSpec>; 3]; 5] {
-        std::array::from_fn(|f| std::array::from_fn(|s| (!(fingers[f].finger == Finger::Thumb && s == 0)).then(|| FingerPadSpec::derived(&fingers[f].segments[s], s == 2))))
+        std::array::from_fn(|f| {
+            std::array::from_fn(|s| (!(fingers[f].finger == Finger::Thumb && s == 0)).then(|| FingerPadSpec::derived(&fingers[f].segments[s], s == 2)))
+        })
     }
 }
 

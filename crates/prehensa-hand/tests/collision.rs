@@ -102,7 +102,8 @@ fn pads_of_a_flexed_finger_press_on_each_other_and_not_at_rest() {
     sim.place_hand("right", &q).unwrap();
     let mut state = sim.state().clone();
     let flexed = detect_contacts(&model, &options, &mut state);
-    let pad_pad: Vec<(u32, u32, f64)> = flexed.iter().filter_map(|c| if let ContactKey::PadPad { pad, other, .. } = c.key { Some((pad, other, c.gap)) } else { None }).collect();
+    let pad_pad: Vec<(u32, u32, f64)> =
+        flexed.iter().filter_map(|c| if let ContactKey::PadPad { pad, other, .. } = c.key { Some((pad, other, c.gap)) } else { None }).collect();
     assert!(!pad_pad.is_empty(), "no pad–pad contact on a fully flexed finger");
     let index = |p: u32| model.pads[p as usize].name.starts_with("right/index");
     for &(a, b, gap) in &pad_pad {
@@ -126,7 +127,10 @@ fn a_convex_hull_mesh_gives_the_same_contacts_as_the_box() {
     let node_contacts = |shape: Shape| {
         let sim = sim_with(vec![fixed("slab", shape, pose)], palm);
         let mut state = sim.state().clone();
-        let mut out: Vec<(u32, u32, f64)> = detect_contacts(sim.model(), &options, &mut state).iter().filter_map(|c| if let ContactKey::PadNode { pad, node, .. } = c.key { Some((pad, node, c.gap)) } else { None }).collect();
+        let mut out: Vec<(u32, u32, f64)> = detect_contacts(sim.model(), &options, &mut state)
+            .iter()
+            .filter_map(|c| if let ContactKey::PadNode { pad, node, .. } = c.key { Some((pad, node, c.gap)) } else { None })
+            .collect();
         out.sort_by(|a, b| a.partial_cmp(b).unwrap());
         out
     };
@@ -159,7 +163,10 @@ fn a_hand_without_pads_collides_with_itself_when_asked() {
         sim.place_hand("right", &q).unwrap();
         let model = sim.model().clone();
         let mut state = sim.state().clone();
-        detect_contacts(&model, &ContactOptions { margin: 0.0, ..Default::default() }, &mut state).iter().filter(|c| matches!(c.key, ContactKey::Rigid { .. }) && c.a.0 == 0 && c.b.0 == 0).count()
+        detect_contacts(&model, &ContactOptions { margin: 0.0, ..Default::default() }, &mut state)
+            .iter()
+            .filter(|c| matches!(c.key, ContactKey::Rigid { .. }) && c.a.0 == 0 && c.b.0 == 0)
+            .count()
     };
     for on in [false, true] {
         let mut scene = Scene::new();

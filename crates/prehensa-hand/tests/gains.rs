@@ -42,13 +42,16 @@ fn reproduces_table_iii_4_to_the_printed_digits() {
 }
 
 fn free_box(mass: f64) -> MultiBody {
-    MultiBody::new("box", vec![Body {
-        name: "box".into(),
-        parent: None,
-        joint: Joint { name: "free".into(), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia: Inertia::solid_box(mass / 1e-3, Vector3::new(0.1, 0.1, 0.1), Vector3::zeros()),
-        geometries: vec![],
-    }])
+    MultiBody::new(
+        "box",
+        vec![Body {
+            name: "box".into(),
+            parent: None,
+            joint: Joint { name: "free".into(), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia: Inertia::solid_box(mass / 1e-3, Vector3::new(0.1, 0.1, 0.1), Vector3::zeros()),
+            geometries: vec![],
+        }],
+    )
     .unwrap()
 }
 

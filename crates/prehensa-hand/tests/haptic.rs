@@ -27,7 +27,14 @@ fn tool_pressing_on_the_tracked_hand_stays_stable() {
             let mut device = DeviceCoupling::virtuose(mass, 0.4 * mass * radius * radius, timestep);
             device.spring = device.spring.scaled(gain_scale);
             let k_tool = device.spring.k_translation[(0, 0)];
-            scene.add_body(SceneBody { name: "tool".into(), shape: BodyShape::Sphere(radius), mass, pose: start, device: Some(device), material: "steel".into() });
+            scene.add_body(SceneBody {
+                name: "tool".into(),
+                shape: BodyShape::Sphere(radius),
+                mass,
+                pose: start,
+                device: Some(device),
+                material: "steel".into(),
+            });
             let mut sim = Simulation::new(&scene).unwrap();
             let steps = (2.0 / timestep) as usize;
             let mut max_penetration: f64 = 0.0;
@@ -64,7 +71,11 @@ fn tool_pressing_on_the_tracked_hand_stays_stable() {
             let z_device = 1.0 + half_thickness + radius - 0.02;
             let expected = k_tool * (tool_pose.translation[2] - z_device) + mass * 9.81;
             assert!((force - expected).abs() < 1e-3 * expected, "contact {force} vs coupling + weight {expected}");
-            println!("h {timestep} ×{gain_scale}: contact {force:.2} N, rendered {rendered:.2} N, penetration {:.3} mm, tool z {:.4}", max_penetration * 1e3, tool_pose.translation[2]);
+            println!(
+                "h {timestep} ×{gain_scale}: contact {force:.2} N, rendered {rendered:.2} N, penetration {:.3} mm, tool z {:.4}",
+                max_penetration * 1e3,
+                tool_pose.translation[2]
+            );
         }
     }
 }

@@ -13,7 +13,9 @@ fn random_q(hand: &Hand, rng: &mut impl Rng) -> Vec<f64> {
 #[test]
 fn ik_reaches_reachable_fingertip_targets_within_limits() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    for hand in [Hand::default_hand(Side::Right), Hand::default_hand(Side::Left), Hand::from_anthropometry(Side::Right, None, Some((Sex::Female, 5.0))).unwrap()] {
+    for hand in
+        [Hand::default_hand(Side::Right), Hand::default_hand(Side::Left), Hand::from_anthropometry(Side::Right, None, Some((Sex::Female, 5.0))).unwrap()]
+    {
         let limits = hand.joint_limits();
         let mut worst: f64 = 0.0;
         for _ in 0..300 {

@@ -20,10 +20,7 @@ fn default_hand_reproduces_table_iii_3_exactly() {
     for ((finger, lengths), total) in table.iter().zip(totals) {
         let segs = &hand.spec().finger(*finger).segments;
         // The thumb's first segment is its metacarpal, outside the table.
-        let phalanges: Vec<f64> = if *finger == Finger::Thumb { segs[1..].to_vec() } else { segs.to_vec() }
-            .iter()
-            .map(|s| s.length * 1e3)
-            .collect();
+        let phalanges: Vec<f64> = if *finger == Finger::Thumb { segs[1..].to_vec() } else { segs.to_vec() }.iter().map(|s| s.length * 1e3).collect();
         for (got, want) in phalanges.iter().zip(lengths.iter()) {
             assert!((got - want).abs() < 1e-9, "{finger:?}: {got} mm vs {want} mm");
         }
@@ -133,7 +130,10 @@ fn every_problem_is_reported_at_once() {
         .replace("mcp = [10, 90]", "mcp = [90, 10]")
         .replace("[ring]\n", "[ring]\nnail_length_mm = 3\n")
         .replace("side = \"right\"", "side = \"up\"")
-        .replace("bone_radius_mm = 4.0, flesh_radius_mm = 8.8 }\ndistal = { length_mm = 20.5", "bone_radius_mm = 9.0, flesh_radius_mm = 8.8 }\ndistal = { length_mm = 20.5")
+        .replace(
+            "bone_radius_mm = 4.0, flesh_radius_mm = 8.8 }\ndistal = { length_mm = 20.5",
+            "bone_radius_mm = 9.0, flesh_radius_mm = 8.8 }\ndistal = { length_mm = 20.5",
+        )
         .replace("dip = [0, 65]    # up to 90", "dip = \"sixty-five\"    # up to 90");
     let fields: Vec<String> = problems_of(&text).into_iter().map(|p| p.0).collect();
     for want in [
@@ -173,8 +173,12 @@ fn finger_pads_are_placed_and_sized_by_the_file() {
     for (f, (given, rule)) in default.spec().pads.fingers.iter().zip(&derived).enumerate() {
         for (s, (g, d)) in given.iter().zip(rule).enumerate() {
             match (g, d) {
-                (Some(FingerPadSpec::Pulp { centre: c1, semi_axes: a1 }), Some(FingerPadSpec::Pulp { centre: c2, semi_axes: a2 })) => assert!((c1 - c2).norm() < 1e-12 && (a1 - a2).norm() < 1e-12),
-                (Some(FingerPadSpec::Shell { start: s1, length: l1, .. }), Some(FingerPadSpec::Shell { start: s2, length: l2, .. })) => assert!((s1 - s2).abs() < 1e-12 && (l1 - l2).abs() < 1e-12),
+                (Some(FingerPadSpec::Pulp { centre: c1, semi_axes: a1 }), Some(FingerPadSpec::Pulp { centre: c2, semi_axes: a2 })) => {
+                    assert!((c1 - c2).norm() < 1e-12 && (a1 - a2).norm() < 1e-12)
+                }
+                (Some(FingerPadSpec::Shell { start: s1, length: l1, .. }), Some(FingerPadSpec::Shell { start: s2, length: l2, .. })) => {
+                    assert!((s1 - s2).abs() < 1e-12 && (l1 - l2).abs() < 1e-12)
+                }
                 (None, None) => {}
                 other => panic!("finger {f} segment {s}: {other:?}"),
             }
@@ -183,7 +187,10 @@ fn finger_pads_are_placed_and_sized_by_the_file() {
     // Doubling the index pulp's semi-axes in the file gives a pulp of 8 times the volume; a
     // segment set to "none" loses its pad.
     let pulp_volume = |hand: &Hand| hand.pads().unwrap().iter().find(|p| p.name == "index_distal_pad").map(|p| p.mesh.volume());
-    let text = edited("[pads.index.distal]\nkind = \"pulp\"\ncentre_mm = [11.77, 0, -1.53]\nsemi_axes_mm = [11.77, 8.835, 7.905]", "[pads.index.distal]\nkind = \"pulp\"\ncentre_mm = [11.77, 0, -1.53]\nsemi_axes_mm = [23.54, 17.67, 15.81]");
+    let text = edited(
+        "[pads.index.distal]\nkind = \"pulp\"\ncentre_mm = [11.77, 0, -1.53]\nsemi_axes_mm = [11.77, 8.835, 7.905]",
+        "[pads.index.distal]\nkind = \"pulp\"\ncentre_mm = [11.77, 0, -1.53]\nsemi_axes_mm = [23.54, 17.67, 15.81]",
+    );
     let shell = "[pads.little.middle]\nkind = \"shell\"\nstart_mm = 2.58\nlength_mm = 20.64\ninner_radius_mm = 4\nouter_radius_mm = 8.8\narc_deg = 180";
     assert!(text.contains(shell));
     let text = text.replacen(shell, "[pads.little.middle]\nkind = \"none\"", 1);
@@ -221,7 +228,8 @@ fn a_pad_modulus_is_calibrated_from_a_force_depth_curve() {
     // The linear model's force at imposed depths is proportional to E: a curve of a pulp of
     // 100 kPa gives back 100 kPa from the default (70 kPa), with no misfit.
     let default = Hand::default_hand(Side::Right);
-    let stiffer = Hand::from_spec(parse_hand_spec(&edited("material = \"human\"\n", "material = \"human\"\nyoung_kpa = 100\n"), "stiffer.toml").unwrap(), Side::Right);
+    let stiffer =
+        Hand::from_spec(parse_hand_spec(&edited("material = \"human\"\n", "material = \"human\"\nyoung_kpa = 100\n"), "stiffer.toml").unwrap(), Side::Right);
     assert_eq!(stiffer.spec().pads.young, Some(1e5));
     let depths = [0.5e-3, 1e-3, 1.5e-3, 2e-3, 2.5e-3];
     let measured: Vec<f64> = pad_compression(&stiffer, Finger::Index, "distal", &depths, 0.0).unwrap().iter().map(|p| p.force).collect();

@@ -63,7 +63,12 @@ fn pad_compression_converges_with_mesh_resolution() {
         let mut spec = Hand::default_hand(Side::Right).spec().clone();
         spec.pads.resolution = resolution;
         let curve = pad_compression(&Hand::from_spec(spec, Side::Right), Finger::Index, "distal", &depths, 0.0).unwrap();
-        println!("resolution {resolution:>2}: F(1 mm) {:.4} N, F(2.5 mm) {:.4} N, area(2.5 mm) {:.1} mm²", curve[0].force, curve[1].force, curve[1].contact_area * 1e6);
+        println!(
+            "resolution {resolution:>2}: F(1 mm) {:.4} N, F(2.5 mm) {:.4} N, area(2.5 mm) {:.1} mm²",
+            curve[0].force,
+            curve[1].force,
+            curve[1].contact_area * 1e6
+        );
         forces.push(curve[1].force);
     }
     // Successive refinements change the force less and less (and by under 10 % at the end).

@@ -8,7 +8,10 @@ fn check(mass: f64, threshold: f64, cases: &[(f64, bool)]) {
     let grip_force = mass * 9.81 / (2.0 * threshold);
     for &(mu, expect_held) in cases {
         let r = Pinch { mu, grip_force, mass, duration: 1.0, ..Default::default() }.run(&hand).unwrap();
-        eprintln!("m {mass} kg, F {grip_force:.3} N, mu {mu}: held {} slip {:.3e} m, speed {:.3e} m/s, contacts {:.1}, unconverged {}", r.held, r.slip, r.final_speed, r.mean_contacts, r.unconverged_steps);
+        eprintln!(
+            "m {mass} kg, F {grip_force:.3} N, mu {mu}: held {} slip {:.3e} m, speed {:.3e} m/s, contacts {:.1}, unconverged {}",
+            r.held, r.slip, r.final_speed, r.mean_contacts, r.unconverged_steps
+        );
         assert!((r.threshold_mu - threshold).abs() < 1e-12);
         assert_eq!(r.held, expect_held, "mu = {mu}");
         if expect_held {

@@ -9,28 +9,28 @@ use nalgebra::{Matrix4, Vector3, Vector6};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use prehensa_hand::anatomy::FINGER_DOF;
-use prehensa_hand::model_file::write_hand_spec;
 use prehensa_hand::controllers::FingerControl;
+use prehensa_hand::experiments::finger_flexion::finger_flexion as hand_finger_flexion;
+use prehensa_hand::experiments::pinch::Pinch;
+use prehensa_hand::experiments::power_grasp::PowerGrasp;
 use prehensa_hand::gains;
+use prehensa_hand::grasp_forces::{finger_forces, pad_forces, ForceSum};
+use prehensa_hand::model_file::write_hand_spec;
+use prehensa_hand::pads::pad_compression as hand_pad_compression;
 use prehensa_hand::scene::{shape_inertia, BodyShape, DeviceCoupling, Scene, SceneBody, SceneFixed};
 use prehensa_hand::simulation::Simulation;
-use prehensa_hand::pads::pad_compression as hand_pad_compression;
 use prehensa_hand::{Finger, Hand, Sex, Side};
+use prehensa_sim::collision::MeshShape;
+use prehensa_sim::experiments::incline::Incline;
+use prehensa_sim::export::{to_mjcf, to_urdf};
 use prehensa_sim::fem::elasticity::assemble_stiffness;
 use prehensa_sim::fem::experiments::{indent as fem_indent, sphere_on_plane as fem_sphere_on_plane, BallMesh, IndenterShape};
 use prehensa_sim::fem::indentation::IndentationPoint;
 use prehensa_sim::fem::io::{load_mesh, write_medit};
 use prehensa_sim::fem::{solve_static, Formulation, Material, SurfaceCompliance, TetMesh};
-use prehensa_hand::experiments::finger_flexion::finger_flexion as hand_finger_flexion;
-use prehensa_hand::experiments::pinch::Pinch;
-use prehensa_hand::grasp_forces::{finger_forces, pad_forces, ForceSum};
-use prehensa_hand::experiments::power_grasp::PowerGrasp;
-use prehensa_sim::experiments::incline::Incline;
 use prehensa_sim::friction::FrictionCoefficients;
 use prehensa_sim::step::{ContactStatus, StepReport};
-use prehensa_sim::collision::MeshShape;
 use prehensa_sim::{Pose, Shape};
-use prehensa_sim::export::{to_mjcf, to_urdf};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyComplex, PyDict};
@@ -244,7 +244,14 @@ impl PyHand {
     /// Joint accelerations under torques `tau` with the palm fixed; gravity in the palm frame
     /// (Pinocchio's default for the exported URDF); no joint damping or limits.
     #[pyo3(signature = (q, v, tau, gravity = (0.0, 0.0, -9.81)))]
-    fn forward_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, gravity: (f64, f64, f64)) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        gravity: (f64, f64, f64),
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = float_array(q, &[FINGER_DOF], "q")?;
         let v = float_array(v, &[FINGER_DOF], "v")?;
         let tau = float_array(tau, &[FINGER_DOF], "tau")?;
@@ -263,7 +270,14 @@ impl PyHand {
     /// Bias forces (26,) with a free-floating palm at `palm_pose` (4×4); `v` (26,); gravity in
     /// the world frame.
     #[pyo3(signature = (palm_pose, q, v, gravity = (0.0, 0.0, -9.81)))]
-    fn bias_forces_floating<'py>(&self, py: Python<'py>, palm_pose: &Bound<'py, PyAny>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>, gravity: (f64, f64, f64)) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn bias_forces_floating<'py>(
+        &self,
+        py: Python<'py>,
+        palm_pose: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        gravity: (f64, f64, f64),
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let pose = pose_from(palm_pose, "palm_pose")?;
         let q = float_array(q, &[FINGER_DOF], "q")?;
         let v = float_array(v, &[26], "v")?;
@@ -288,7 +302,13 @@ impl PyHand {
                 d.set_item("fixed", PyArray1::from_vec(py, p.fixed.iter().map(|v| *v as i64).collect()))?;
                 d.set_item("young", p.material.young)?;
                 d.set_item("poisson", p.material.poisson)?;
-                d.set_item("formulation", match p.formulation { Formulation::P1 => "p1", Formulation::AverageNodalPressure => "anp" })?;
+                d.set_item(
+                    "formulation",
+                    match p.formulation {
+                        Formulation::P1 => "p1",
+                        Formulation::AverageNodalPressure => "anp",
+                    },
+                )?;
                 Ok(d)
             })
             .collect()
@@ -402,8 +422,19 @@ impl PyScene {
     /// `self_collision=True` makes the hand's non-adjacent bones collide with each other.
     #[pyo3(signature = (hand, name, control = "joint-pd", gain_scale = 1.0, damping_scale = None, palm_pose = None, pads = true, self_collision = false))]
     #[allow(clippy::too_many_arguments)]
-    fn add_hand(&mut self, hand: &PyHand, name: &str, control: &str, gain_scale: f64, damping_scale: Option<f64>, palm_pose: Option<&Bound<'_, PyAny>>, pads: bool, self_collision: bool) -> PyResult<()> {
-        let control = FingerControl::parse(control).ok_or_else(|| value_error(format!("control: expected joint-pd, joint-pid or fingertip-pd, got '{control}'")))?;
+    fn add_hand(
+        &mut self,
+        hand: &PyHand,
+        name: &str,
+        control: &str,
+        gain_scale: f64,
+        damping_scale: Option<f64>,
+        palm_pose: Option<&Bound<'_, PyAny>>,
+        pads: bool,
+        self_collision: bool,
+    ) -> PyResult<()> {
+        let control =
+            FingerControl::parse(control).ok_or_else(|| value_error(format!("control: expected joint-pd, joint-pid or fingertip-pd, got '{control}'")))?;
         let damping_scale = damping_scale.unwrap_or(gain_scale);
         if !(gain_scale > 0.0 && damping_scale > 0.0) {
             return Err(value_error("gain_scale and damping_scale must be positive"));
@@ -426,7 +457,21 @@ impl PyScene {
     /// x over `length`), at `pose` (4×4, world), surface `material`.
     #[pyo3(signature = (name, shape = "plane", size = None, radius = None, length = None, pose = None, material = "steel", file = None, scale = 1.0, vertices = None, triangles = None, profile = None))]
     #[allow(clippy::too_many_arguments)]
-    fn add_fixed(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, length: Option<f64>, pose: Option<&Bound<'_, PyAny>>, material: &str, file: Option<std::path::PathBuf>, scale: f64, vertices: Option<PyReadonlyArray2<'_, f64>>, triangles: Option<PyReadonlyArray2<'_, i64>>, profile: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<()> {
+    fn add_fixed(
+        &mut self,
+        name: &str,
+        shape: &str,
+        size: Option<(f64, f64, f64)>,
+        radius: Option<f64>,
+        length: Option<f64>,
+        pose: Option<&Bound<'_, PyAny>>,
+        material: &str,
+        file: Option<std::path::PathBuf>,
+        scale: f64,
+        vertices: Option<PyReadonlyArray2<'_, f64>>,
+        triangles: Option<PyReadonlyArray2<'_, i64>>,
+        profile: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<()> {
         let mesh = mesh_argument(name, shape, file, scale, vertices, triangles, profile, length)?;
         let shape = match (shape, size, radius, length) {
             ("mesh" | "prism", None, None, _) if mesh.is_some() => Shape::Mesh(mesh.expect("checked")),
@@ -437,7 +482,10 @@ impl PyScene {
             ("capsule", None, Some(r), Some(l)) if r > 0.0 && l > 0.0 => Shape::Capsule { radius: r, half_length: 0.5 * l },
             _ => return Err(value_error("shape: 'plane' takes no size, 'box' a positive size=(x, y, z), 'sphere' a positive radius, 'cylinder' and 'capsule' a positive radius and length, 'mesh' a file or vertices and triangles, 'prism' a profile and length")),
         };
-        if self.scene.hands.iter().any(|h| h.name == name) || self.scene.bodies.iter().any(|b| b.name == name) || self.scene.fixed.iter().any(|f| f.name == name) {
+        if self.scene.hands.iter().any(|h| h.name == name)
+            || self.scene.bodies.iter().any(|b| b.name == name)
+            || self.scene.fixed.iter().any(|f| f.name == name)
+        {
             return Err(value_error(format!("name '{name}' is already used in the scene")));
         }
         let pose = pose.map(|p| pose_from(p, "pose")).transpose()?.unwrap_or_default();
@@ -458,7 +506,23 @@ impl PyScene {
     /// names its surface in the friction table.
     #[pyo3(signature = (name, shape = "box", size = None, radius = None, mass = 1.0, pose = None, device = false, material = "steel", length = None, file = None, scale = 1.0, vertices = None, triangles = None, profile = None))]
     #[allow(clippy::too_many_arguments)]
-    fn add_body(&mut self, name: &str, shape: &str, size: Option<(f64, f64, f64)>, radius: Option<f64>, mass: f64, pose: Option<&Bound<'_, PyAny>>, device: bool, material: &str, length: Option<f64>, file: Option<std::path::PathBuf>, scale: f64, vertices: Option<PyReadonlyArray2<'_, f64>>, triangles: Option<PyReadonlyArray2<'_, i64>>, profile: Option<PyReadonlyArray2<'_, f64>>) -> PyResult<()> {
+    fn add_body(
+        &mut self,
+        name: &str,
+        shape: &str,
+        size: Option<(f64, f64, f64)>,
+        radius: Option<f64>,
+        mass: f64,
+        pose: Option<&Bound<'_, PyAny>>,
+        device: bool,
+        material: &str,
+        length: Option<f64>,
+        file: Option<std::path::PathBuf>,
+        scale: f64,
+        vertices: Option<PyReadonlyArray2<'_, f64>>,
+        triangles: Option<PyReadonlyArray2<'_, i64>>,
+        profile: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<()> {
         let mesh = mesh_argument(name, shape, file, scale, vertices, triangles, profile, length)?;
         let shape = match (shape, size, radius, length) {
             ("mesh" | "prism", None, None, _) if mesh.is_some() => BodyShape::Mesh(mesh.expect("checked")),
@@ -483,7 +547,16 @@ impl PyScene {
 
 /// The mesh of a 'mesh' or 'prism' shape argument (None for other shapes).
 #[allow(clippy::too_many_arguments)]
-fn mesh_argument(name: &str, shape: &str, file: Option<std::path::PathBuf>, scale: f64, vertices: Option<PyReadonlyArray2<'_, f64>>, triangles: Option<PyReadonlyArray2<'_, i64>>, profile: Option<PyReadonlyArray2<'_, f64>>, length: Option<f64>) -> PyResult<Option<MeshShape>> {
+fn mesh_argument(
+    name: &str,
+    shape: &str,
+    file: Option<std::path::PathBuf>,
+    scale: f64,
+    vertices: Option<PyReadonlyArray2<'_, f64>>,
+    triangles: Option<PyReadonlyArray2<'_, i64>>,
+    profile: Option<PyReadonlyArray2<'_, f64>>,
+    length: Option<f64>,
+) -> PyResult<Option<MeshShape>> {
     use prehensa_sim::collision::mesh_io::load_mesh;
     let made = match (shape, file, vertices, triangles, profile, length) {
         ("mesh", Some(f), None, None, None, None) => load_mesh(&f, scale),
@@ -492,7 +565,8 @@ fn mesh_argument(name: &str, shape: &str, file: Option<std::path::PathBuf>, scal
             if v.ncols() != 3 || t.ncols() != 3 {
                 return Err(value_error(format!("vertices: expected n×3 and triangles m×3, got {}×{} and {}×{}", v.nrows(), v.ncols(), t.nrows(), t.ncols())));
             }
-            let tris: Option<Vec<[usize; 3]>> = t.rows().into_iter().map(|r| (r.iter().all(|&i| i >= 0)).then(|| [r[0] as usize, r[1] as usize, r[2] as usize])).collect();
+            let tris: Option<Vec<[usize; 3]>> =
+                t.rows().into_iter().map(|r| (r.iter().all(|&i| i >= 0)).then(|| [r[0] as usize, r[1] as usize, r[2] as usize])).collect();
             let tris = tris.ok_or_else(|| value_error("triangles: expected non-negative vertex indices"))?;
             MeshShape::new(name, v.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect(), tris)
         }
@@ -568,7 +642,14 @@ impl PySimulation {
     /// the palm frame, `joints` (20,) glove angles in radians, `fingertips` 5×3 in the palm frame.
     /// Arguments left out keep their previous value.
     #[pyo3(signature = (name, palm_pose = None, joints = None, fingertips = None, palm_twist = None))]
-    fn set_hand_target(&mut self, name: &str, palm_pose: Option<&Bound<'_, PyAny>>, joints: Option<&Bound<'_, PyAny>>, fingertips: Option<&Bound<'_, PyAny>>, palm_twist: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_hand_target(
+        &mut self,
+        name: &str,
+        palm_pose: Option<&Bound<'_, PyAny>>,
+        joints: Option<&Bound<'_, PyAny>>,
+        fingertips: Option<&Bound<'_, PyAny>>,
+        palm_twist: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let pose = palm_pose.map(|p| pose_from(p, "palm_pose")).transpose()?;
         let twist = twist_from(palm_twist, "palm_twist")?;
         let joints = joints.map(|q| float_array(q, &[FINGER_DOF], "joints")).transpose()?;
@@ -613,7 +694,16 @@ impl PySimulation {
                     ContactStatus::Stick => "stick",
                     ContactStatus::Slip => "slip",
                 };
-                (name(c.a), name(c.b), [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, c.force, [c.friction[0], c.friction[1]], status)
+                (
+                    name(c.a),
+                    name(c.b),
+                    [c.point[0], c.point[1], c.point[2]],
+                    [c.normal[0], c.normal[1], c.normal[2]],
+                    c.gap,
+                    c.force,
+                    [c.friction[0], c.friction[1]],
+                    status,
+                )
             })
             .collect();
         let sums = |v: Vec<ForceSum>| v.into_iter().map(|f| (f.name, f.normal, f.tangential, f.contacts, f.slipping)).collect();
@@ -670,13 +760,34 @@ impl PySimulation {
         }
         let contacts = self.sim.contacts(Some(&options));
         let np = py.import("numpy")?;
-        let dtype = np.call_method1("dtype", (vec![("body_a", "U96"), ("body_b", "U96"), ("pad", "i8"), ("node", "i8"), ("point", "(3,)f8"), ("normal", "(3,)f8"), ("gap", "f8"), ("id", "U96")],))?;
+        let dtype = np.call_method1(
+            "dtype",
+            (vec![
+                ("body_a", "U96"),
+                ("body_b", "U96"),
+                ("pad", "i8"),
+                ("node", "i8"),
+                ("point", "(3,)f8"),
+                ("normal", "(3,)f8"),
+                ("gap", "f8"),
+                ("id", "U96"),
+            ],),
+        )?;
         let rows: Vec<(String, String, i64, i64, [f64; 3], [f64; 3], f64, String)> = contacts
             .iter()
             .map(|n| {
                 let c = &n.contact;
                 let (pad, node) = c.pad.map_or((-1, -1), |(p, k)| (p as i64, k as i64));
-                (n.a.clone(), n.b.clone(), pad, node, [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, format!("{:?}", c.key))
+                (
+                    n.a.clone(),
+                    n.b.clone(),
+                    pad,
+                    node,
+                    [c.point[0], c.point[1], c.point[2]],
+                    [c.normal[0], c.normal[1], c.normal[2]],
+                    c.gap,
+                    format!("{:?}", c.key),
+                )
             })
             .collect();
         np.call_method1("array", (rows, dtype))
@@ -868,7 +979,13 @@ impl PyTetMesh {
 
     /// Global stiffness as CSC arrays (indptr, indices, data) of a 3n×3n node-major matrix.
     #[pyo3(signature = (young, poisson, formulation = "p1"))]
-    fn stiffness_csc<'py>(&self, py: Python<'py>, young: f64, poisson: f64, formulation: &str) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<f64>>)> {
+    fn stiffness_csc<'py>(
+        &self,
+        py: Python<'py>,
+        young: f64,
+        poisson: f64,
+        formulation: &str,
+    ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<f64>>)> {
         let material = Material::new(young, poisson).map_err(fem_error)?;
         let k = assemble_stiffness(&self.mesh, &material, parse_formulation(formulation)?);
         let (ptr, idx, val) = k.to_csc(3 * self.mesh.nodes().len());
@@ -878,7 +995,15 @@ impl PyTetMesh {
 
     /// Static displacements (n×3) under nodal forces (n×3, N), `fixed_nodes` held at zero.
     #[pyo3(signature = (young, poisson, fixed_nodes, forces, formulation = "p1"))]
-    fn solve_static<'py>(&self, py: Python<'py>, young: f64, poisson: f64, fixed_nodes: &Bound<'py, PyAny>, forces: &Bound<'py, PyAny>, formulation: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn solve_static<'py>(
+        &self,
+        py: Python<'py>,
+        young: f64,
+        poisson: f64,
+        fixed_nodes: &Bound<'py, PyAny>,
+        forces: &Bound<'py, PyAny>,
+        formulation: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.mesh.nodes().len();
         let material = Material::new(young, poisson).map_err(fem_error)?;
         let fixed = index_list(fixed_nodes, n, "fixed_nodes")?;
@@ -890,7 +1015,14 @@ impl PyTetMesh {
 
     /// Condensed compliance of the free boundary nodes: (node indices, 3m×3m matrix in m/N).
     #[pyo3(signature = (young, poisson, fixed_nodes, formulation = "p1"))]
-    fn surface_compliance<'py>(&self, py: Python<'py>, young: f64, poisson: f64, fixed_nodes: &Bound<'py, PyAny>, formulation: &str) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f64>>)> {
+    fn surface_compliance<'py>(
+        &self,
+        py: Python<'py>,
+        young: f64,
+        poisson: f64,
+        fixed_nodes: &Bound<'py, PyAny>,
+        formulation: &str,
+    ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f64>>)> {
         let material = Material::new(young, poisson).map_err(fem_error)?;
         let fixed = index_list(fixed_nodes, self.mesh.nodes().len(), "fixed_nodes")?;
         let c = SurfaceCompliance::compute(&self.mesh, &material, parse_formulation(formulation)?, &fixed).map_err(fem_error)?;
@@ -918,7 +1050,16 @@ fn curve_dict<'py>(py: Python<'py>, curve: &[IndentationPoint]) -> PyResult<Boun
 /// quasi-static: dict of depth (m), force (N), contact_area (m²), contact_nodes, residual.
 #[pyfunction]
 #[pyo3(signature = (mesh, young, poisson, indenter = "plate", radius = None, depths = None, formulation = "p1"))]
-fn indent<'py>(py: Python<'py>, mesh: &PyTetMesh, young: f64, poisson: f64, indenter: &str, radius: Option<f64>, depths: Option<&Bound<'py, PyAny>>, formulation: &str) -> PyResult<Bound<'py, PyDict>> {
+fn indent<'py>(
+    py: Python<'py>,
+    mesh: &PyTetMesh,
+    young: f64,
+    poisson: f64,
+    indenter: &str,
+    radius: Option<f64>,
+    depths: Option<&Bound<'py, PyAny>>,
+    formulation: &str,
+) -> PyResult<Bound<'py, PyDict>> {
     let material = Material::new(young, poisson).map_err(fem_error)?;
     let shape = match (indenter, radius) {
         ("plate", None) => IndenterShape::Plate,
@@ -926,7 +1067,10 @@ fn indent<'py>(py: Python<'py>, mesh: &PyTetMesh, young: f64, poisson: f64, inde
         _ => return Err(value_error("indenter: 'plate' (no radius) or 'sphere' with a radius in m")),
     };
     let depths = match depths {
-        Some(d) => { let n: usize = d.py().import("numpy")?.call_method1("size", (d,))?.extract()?; float_array(d, &[n], "depths")? }
+        Some(d) => {
+            let n: usize = d.py().import("numpy")?.call_method1("size", (d,))?.extract()?;
+            float_array(d, &[n], "depths")?
+        }
         None => return Err(value_error("depths: give the indentation depths in m")),
     };
     let curve = fem_indent(&mesh.mesh, &material, parse_formulation(formulation)?, shape, &depths).map_err(fem_error)?;
@@ -939,10 +1083,24 @@ fn indent<'py>(py: Python<'py>, mesh: &PyTetMesh, young: f64, poisson: f64, inde
 #[pyfunction]
 #[pyo3(signature = (radius = 0.01, resolution = 6, young = 1e7, poisson = 0.49, formulation = "anp", density = 1100.0, depths = None, nodes = None, seed = 0))]
 #[allow(clippy::too_many_arguments)]
-fn sphere_on_plane<'py>(py: Python<'py>, radius: f64, resolution: usize, young: f64, poisson: f64, formulation: &str, density: f64, depths: Option<&Bound<'py, PyAny>>, nodes: Option<usize>, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+fn sphere_on_plane<'py>(
+    py: Python<'py>,
+    radius: f64,
+    resolution: usize,
+    young: f64,
+    poisson: f64,
+    formulation: &str,
+    density: f64,
+    depths: Option<&Bound<'py, PyAny>>,
+    nodes: Option<usize>,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
     let material = Material::new(young, poisson).map_err(fem_error)?;
     let depths = match depths {
-        Some(d) => { let n: usize = d.py().import("numpy")?.call_method1("size", (d,))?.extract()?; float_array(d, &[n], "depths")? }
+        Some(d) => {
+            let n: usize = d.py().import("numpy")?.call_method1("size", (d,))?.extract()?;
+            float_array(d, &[n], "depths")?
+        }
         None => (0..=10).map(|k| k as f64 * 0.05 * radius / 10.0).collect(),
     };
     let ball = match nodes {
@@ -974,7 +1132,15 @@ fn pad_compression<'py>(py: Python<'py>, hand: &PyHand, finger: &str, pad: &str,
 /// on it: dict with young (Pa), predicted_force (N), rms_log_error, max_relative_error.
 #[pyfunction]
 #[pyo3(signature = (hand, finger, pad, depths, forces, plate_angle = 0.0))]
-fn calibrate_pad<'py>(py: Python<'py>, hand: &PyHand, finger: &str, pad: &str, depths: &Bound<'py, PyAny>, forces: &Bound<'py, PyAny>, plate_angle: f64) -> PyResult<Bound<'py, PyDict>> {
+fn calibrate_pad<'py>(
+    py: Python<'py>,
+    hand: &PyHand,
+    finger: &str,
+    pad: &str,
+    depths: &Bound<'py, PyAny>,
+    forces: &Bound<'py, PyAny>,
+    plate_angle: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let finger = Finger::parse(finger).ok_or_else(|| value_error(format!("finger: expected thumb, index, middle, ring or little, got '{finger}'")))?;
     let n: usize = py.import("numpy")?.call_method1("size", (depths,))?.extract()?;
     let depths = float_array(depths, &[n], "depths")?;

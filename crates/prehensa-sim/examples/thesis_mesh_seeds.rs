@@ -23,7 +23,9 @@ fn search(target: usize, estimate: usize, make: impl Fn(usize, u64) -> Option<us
 fn main() {
     let only_last = std::env::args().any(|a| a == "--last");
     for (thesis_nodes, tets) in [(44usize, 240usize), (154, 994), (453, 3006), (940, 6096)].into_iter().filter(|_| !only_last) {
-        let found = search(tets, (tets as f64 / (4.9 + 0.45 * (tets as f64 / 240.0).ln())) as usize, |n, seed| TetMesh::box_delaunay(TABLE_IV_5_BLOCK_SIZE, n - 8, seed).ok().map(|m| m.tets().len()));
+        let found = search(tets, (tets as f64 / (4.9 + 0.45 * (tets as f64 / 240.0).ln())) as usize, |n, seed| {
+            TetMesh::box_delaunay(TABLE_IV_5_BLOCK_SIZE, n - 8, seed).ok().map(|m| m.tets().len())
+        });
         println!("block  {tets:>5} tets (thesis {thesis_nodes} nodes): {found:?} (nodes, seed)");
     }
     for (thesis_nodes, tets) in [(70usize, 406usize), (108, 779), (274, 1954), (861, 6131)].into_iter().filter(|(_, t)| !only_last || *t == 6131) {

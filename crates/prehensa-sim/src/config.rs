@@ -61,7 +61,11 @@ impl Reader {
 
     /// The problems as an error for `file`, if there are any.
     pub fn finish(self, file: &str, what: &'static str) -> Result<(), ConfigError> {
-        if self.problems.is_empty() { Ok(()) } else { Err(ConfigError { file: file.into(), what, problems: self.problems }) }
+        if self.problems.is_empty() {
+            Ok(())
+        } else {
+            Err(ConfigError { file: file.into(), what, problems: self.problems })
+        }
     }
 
     pub fn problem(&mut self, field: &str, message: impl Into<String>) {
@@ -69,7 +73,11 @@ impl Reader {
     }
 
     pub fn path(prefix: &str, key: &str) -> String {
-        if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") }
+        if prefix.is_empty() {
+            key.to_string()
+        } else {
+            format!("{prefix}.{key}")
+        }
     }
 
     /// Reports keys of `table` not in `allowed`.
@@ -134,7 +142,11 @@ impl Reader {
 
     /// A positive number, or `default` when the key is absent.
     pub fn positive_or(&mut self, table: &Table, prefix: &str, key: &str, what: &str, default: f64) -> Option<f64> {
-        if table.contains_key(key) { self.positive(table, prefix, key, what) } else { Some(default) }
+        if table.contains_key(key) {
+            self.positive(table, prefix, key, what)
+        } else {
+            Some(default)
+        }
     }
 
     pub fn as_number(v: &Value) -> Option<f64> {
@@ -188,4 +200,3 @@ impl Reader {
         }
     }
 }
-

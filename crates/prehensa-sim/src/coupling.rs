@@ -44,12 +44,7 @@ impl SpatialSpring {
             damping[(i, i)] = b_t;
             damping[(i + 3, i + 3)] = b_o;
         }
-        Self {
-            k_translation: Matrix3::identity() * k_t,
-            k_orientation: Matrix3::identity() * k_o,
-            k_coupling: Matrix3::zeros(),
-            damping,
-        }
+        Self { k_translation: Matrix3::identity() * k_t, k_orientation: Matrix3::identity() * k_o, k_coupling: Matrix3::zeros(), damping }
     }
 
     /// The same spring with stiffness and damping multiplied by `factor`.

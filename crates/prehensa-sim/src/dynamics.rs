@@ -77,15 +77,7 @@ fn base_force(f: &Vector6<f64>) -> [f64; 6] {
 
 /// Inverse dynamics: generalised forces that produce accelerations `a` at `(q, v)` under
 /// `gravity` (world frame, m/s²). `base_pose` is the root's pose in the world (free base only).
-pub fn inverse_dynamics(
-    model: &MultiBody,
-    base: Base,
-    base_pose: &Pose,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-    gravity: &Vector3<f64>,
-) -> DVector<f64> {
+pub fn inverse_dynamics(model: &MultiBody, base: Base, base_pose: &Pose, q: &[f64], v: &[f64], a: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
     let mut tau = DVector::zeros(base.dof() + model.dof());
     inverse_dynamics_into(model, base, base_pose, q, v, Some(a), gravity, &mut DynamicsScratch::default(), &mut tau);
     tau

@@ -105,13 +105,7 @@ fn residual(model: &MultiBody, targets: &[PointTarget], q: &[f64], st: &mut Kine
 }
 
 /// Solves for joint angles that bring every target point to its position, within joint limits.
-pub fn solve_ik(
-    model: &MultiBody,
-    targets: &[PointTarget],
-    q0: &[f64],
-    couplings: &[LinearCoupling],
-    options: &IkOptions,
-) -> IkResult {
+pub fn solve_ik(model: &MultiBody, targets: &[PointTarget], q0: &[f64], couplings: &[LinearCoupling], options: &IkOptions) -> IkResult {
     let limits = model.joint_limits();
     let bounds = variable_bounds(&limits, couplings);
     let dependent: Vec<bool> = (0..model.dof()).map(|d| couplings.iter().any(|c| c.dof == d)).collect();
@@ -237,9 +231,7 @@ mod tests {
             ];
             let q0 = vec![0.0; model.dof()];
             // Square, exactly determined chains have several solutions; a few spread starts find one.
-            let restarts: Vec<Vec<f64>> = (1..16)
-                .map(|k| (0..model.dof()).map(|d| -1.9 + 3.8 * (((k * (d + 2) * 7) % 17) as f64 / 16.0)).collect())
-                .collect();
+            let restarts: Vec<Vec<f64>> = (1..16).map(|k| (0..model.dof()).map(|d| -1.9 + 3.8 * (((k * (d + 2) * 7) % 17) as f64 / 16.0)).collect()).collect();
             let r = solve_ik(&model, &targets, &q0, &[], &IkOptions { restarts, ..Default::default() });
             for (v, (lo, hi)) in r.q.iter().zip(&limits) {
                 assert!(v >= lo && v <= hi);
@@ -257,13 +249,7 @@ mod tests {
         let mut q_true = vec![0.3, 0.8, 0.0, 0.0, 0.0];
         q_true[2] = 0.5 * q_true[1] + 0.1;
         let target = forward_kinematics(&model, &q_true)[a3].translation;
-        let r = solve_ik(
-            &model,
-            &[PointTarget { body: a3, point: Vector3::zeros(), target }],
-            &[0.0; 5],
-            &coupling,
-            &IkOptions::default(),
-        );
+        let r = solve_ik(&model, &[PointTarget { body: a3, point: Vector3::zeros(), target }], &[0.0; 5], &coupling, &IkOptions::default());
         assert!((r.q[2] - (0.5 * r.q[1] + 0.1)).abs() < 1e-15);
         assert!(r.max_error < 1e-6, "{}", r.max_error);
     }

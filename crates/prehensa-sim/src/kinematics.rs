@@ -111,12 +111,8 @@ pub(crate) mod tests {
             inertia: Inertia::zero(),
             geometries: vec![],
         }];
-        let axes = [
-            Vector3::new(0.0, 0.0, 1.0),
-            Vector3::new(0.0, 1.0, 0.0),
-            Vector3::new(1.0, 2.0, -0.5).normalize(),
-            Vector3::new(-0.3, 0.4, 0.8).normalize(),
-        ];
+        let axes =
+            [Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.0, 1.0, 0.0), Vector3::new(1.0, 2.0, -0.5).normalize(), Vector3::new(-0.3, 0.4, 0.8).normalize()];
         let mut add = |name: &str, parent: usize, k: usize, xyz: [f64; 3], rpy: [f64; 3]| {
             bodies.push(Body {
                 name: name.into(),
@@ -139,11 +135,7 @@ pub(crate) mod tests {
         bodies.push(Body {
             name: "b2_tip".into(),
             parent: Some(n - 1),
-            joint: Joint {
-                name: "b2_tip_fixed".into(),
-                kind: JointKind::Fixed,
-                placement: Pose::from_translation(Vector3::new(0.02, 0.0, 0.0)),
-            },
+            joint: Joint { name: "b2_tip_fixed".into(), kind: JointKind::Fixed, placement: Pose::from_translation(Vector3::new(0.02, 0.0, 0.0)) },
             inertia: Inertia::zero(),
             geometries: vec![],
         });
@@ -155,9 +147,7 @@ pub(crate) mod tests {
         let mut poses: Vec<Pose> = Vec::new();
         for (i, body) in model.bodies().iter().enumerate() {
             let local = match (&body.joint.kind, model.dof_of_body(i)) {
-                (JointKind::Revolute { axis, .. }, Some(d)) => {
-                    body.joint.placement.compose(&Pose::new(rotation_about_axis(axis, q[d]), Vector3::zeros()))
-                }
+                (JointKind::Revolute { axis, .. }, Some(d)) => body.joint.placement.compose(&Pose::new(rotation_about_axis(axis, q[d]), Vector3::zeros())),
                 _ => body.joint.placement,
             };
             poses.push(match body.parent {

@@ -16,8 +16,8 @@ pub mod kinematics;
 pub mod multibody;
 pub mod se3;
 pub mod spatial;
-pub mod tree_factor;
 pub mod step;
+pub mod tree_factor;
 pub mod world;
 
 pub use multibody::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, MultiBodyError, Shape};

@@ -6,8 +6,8 @@
 use nalgebra::{Matrix3, Vector3, Vector6};
 use thiserror::Error;
 
-use crate::se3::{revolute_twist, Pose};
 use crate::collision::MeshShape;
+use crate::se3::{revolute_twist, Pose};
 
 /// How a body is joined to its parent.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,11 +58,7 @@ impl Inertia {
         let mass = density * std::f64::consts::PI * radius * radius * length;
         let axial = 0.5 * mass * radius * radius;
         let transverse = mass * (3.0 * radius * radius + length * length) / 12.0;
-        Self {
-            mass,
-            com: Vector3::new(0.5 * length, 0.0, 0.0),
-            inertia: Matrix3::from_diagonal(&Vector3::new(axial, transverse, transverse)),
-        }
+        Self { mass, com: Vector3::new(0.5 * length, 0.0, 0.0), inertia: Matrix3::from_diagonal(&Vector3::new(axial, transverse, transverse)) }
     }
 
     /// A solid sphere of `mass` and `radius` centred at the body origin.
@@ -74,11 +70,7 @@ impl Inertia {
     pub fn solid_box(density: f64, size: Vector3<f64>, center: Vector3<f64>) -> Self {
         let mass = density * size[0] * size[1] * size[2];
         let (a, b, c) = (size[0] * size[0], size[1] * size[1], size[2] * size[2]);
-        Self {
-            mass,
-            com: center,
-            inertia: Matrix3::from_diagonal(&(Vector3::new(b + c, a + c, a + b) * (mass / 12.0))),
-        }
+        Self { mass, com: center, inertia: Matrix3::from_diagonal(&(Vector3::new(b + c, a + c, a + b) * (mass / 12.0))) }
     }
 }
 
@@ -215,9 +207,7 @@ impl MultiBody {
             match (i, body.parent) {
                 (0, None) => {}
                 (0, Some(_)) | (_, None) => return Err(MultiBodyError::Root(body.name.clone())),
-                (_, Some(p)) if p >= i => {
-                    return Err(MultiBodyError::ParentOrder { body: body.name.clone(), parent: p })
-                }
+                (_, Some(p)) if p >= i => return Err(MultiBodyError::ParentOrder { body: body.name.clone(), parent: p }),
                 _ => {}
             }
             if !names.insert(body.name.clone()) {
@@ -228,10 +218,7 @@ impl MultiBody {
             }
             if let JointKind::Revolute { axis, lower, upper } = &body.joint.kind {
                 if !((axis.norm() - 1.0).abs() < 1e-9) {
-                    return Err(MultiBodyError::BadJoint {
-                        joint: body.joint.name.clone(),
-                        what: format!("axis {:?} is not a unit vector", axis.as_slice()),
-                    });
+                    return Err(MultiBodyError::BadJoint { joint: body.joint.name.clone(), what: format!("axis {:?} is not a unit vector", axis.as_slice()) });
                 }
                 if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
                     return Err(MultiBodyError::BadJoint {
@@ -243,10 +230,7 @@ impl MultiBody {
             let inertia = &body.inertia;
             let eig = inertia.inertia.symmetric_eigenvalues();
             if !(inertia.mass.is_finite() && inertia.mass >= 0.0 && eig.iter().all(|e| e.is_finite() && *e >= -1e-15)) {
-                return Err(MultiBodyError::BadInertia {
-                    body: body.name.clone(),
-                    what: "mass and inertia must be finite and non-negative".into(),
-                });
+                return Err(MultiBodyError::BadInertia { body: body.name.clone(), what: "mass and inertia must be finite and non-negative".into() });
             }
         }
         let mut dof_of_body = Vec::with_capacity(bodies.len());
@@ -382,20 +366,14 @@ impl MultiBody {
             .iter()
             .map(|b| {
                 let kind = match &b.joint.kind {
-                    JointKind::Revolute { axis, lower, upper } => {
-                        JointKind::Revolute { axis: -(s * axis), lower: *lower, upper: *upper }
-                    }
+                    JointKind::Revolute { axis, lower, upper } => JointKind::Revolute { axis: -(s * axis), lower: *lower, upper: *upper },
                     JointKind::Fixed => JointKind::Fixed,
                 };
                 Body {
                     name: b.name.clone(),
                     parent: b.parent,
                     joint: Joint { name: b.joint.name.clone(), kind, placement: b.joint.placement.mirrored_y() },
-                    inertia: Inertia {
-                        mass: b.inertia.mass,
-                        com: s * b.inertia.com,
-                        inertia: s * b.inertia.inertia * s,
-                    },
+                    inertia: Inertia { mass: b.inertia.mass, com: s * b.inertia.com, inertia: s * b.inertia.inertia * s },
                     geometries: b
                         .geometries
                         .iter()

@@ -44,10 +44,7 @@ impl Pose {
 
     /// Composition `self ∘ other` (apply `other` first).
     pub fn compose(&self, other: &Pose) -> Pose {
-        Pose {
-            rotation: self.rotation * other.rotation,
-            translation: self.rotation * other.translation + self.translation,
-        }
+        Pose { rotation: self.rotation * other.rotation, translation: self.rotation * other.translation + self.translation }
     }
 
     /// The inverse transform.
@@ -71,10 +68,7 @@ impl Pose {
 
     /// The transform of a 4×4 homogeneous matrix (the bottom row is not checked).
     pub fn from_matrix(m: &Matrix4<f64>) -> Pose {
-        Pose {
-            rotation: m.fixed_view::<3, 3>(0, 0).into_owned(),
-            translation: m.fixed_view::<3, 1>(0, 3).into_owned(),
-        }
+        Pose { rotation: m.fixed_view::<3, 3>(0, 0).into_owned(), translation: m.fixed_view::<3, 1>(0, 3).into_owned() }
     }
 
     /// The adjoint `Ad_H` mapping twists `(v; ω)` of the moving frame to the reference frame.
@@ -121,9 +115,7 @@ pub fn rotation_about_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 
 /// `Rz(yaw) Ry(pitch) Rx(roll)` from `(roll, pitch, yaw)` in radians.
 pub fn rotation_from_rpy(rpy: Vector3<f64>) -> Matrix3<f64> {
-    rotation_about_axis(&Vector3::z(), rpy[2])
-        * rotation_about_axis(&Vector3::y(), rpy[1])
-        * rotation_about_axis(&Vector3::x(), rpy[0])
+    rotation_about_axis(&Vector3::z(), rpy[2]) * rotation_about_axis(&Vector3::y(), rpy[1]) * rotation_about_axis(&Vector3::x(), rpy[0])
 }
 
 /// `(roll, pitch, yaw)` with `R = Rz(yaw) Ry(pitch) Rx(roll)`; at gimbal lock roll is set to 0.

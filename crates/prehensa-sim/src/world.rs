@@ -4,13 +4,13 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::collision::narrow::PadSurface;
+use crate::collision::rigid::ParryShape;
 use crate::collision::trimesh::{DistanceGrid, TriMesh};
 use crate::dynamics::Base;
 use crate::fem::{SurfaceCompliance, TetMesh};
 use crate::friction::FrictionTable;
 use crate::multibody::MultiBody;
 use crate::se3::Pose;
-use crate::collision::rigid::ParryShape;
 use crate::step::{ContactKey, StepWorkspace};
 
 /// One articulated tree in the world (a hand, a tool, a free object).
@@ -80,7 +80,16 @@ pub struct ContactOptions {
 
 impl Default for ContactOptions {
     fn default() -> Self {
-        Self { margin: 1e-3, penetration_correction: 0.2, max_sweeps: 200, tolerance: 1e-6, max_per_pair: 32, reduction_cell: 3e-3, proximal: 0.2, pad_pad: true }
+        Self {
+            margin: 1e-3,
+            penetration_correction: 0.2,
+            max_sweeps: 200,
+            tolerance: 1e-6,
+            max_per_pair: 32,
+            reduction_cell: 3e-3,
+            proximal: 0.2,
+            pad_pad: true,
+        }
     }
 }
 
@@ -128,7 +137,19 @@ impl PadModel {
         let triangles = mesh.boundary_faces().iter().map(|f| f.map(index_of)).collect();
         let skin = TriMesh::new(rest.clone(), triangles);
         let skin_grid = DistanceGrid::new(&skin, SKIN_GRID_CELL, SKIN_GRID_CELL);
-        PadModel { name: name.into(), articulation, body, material: material.into(), surface_nodes, rest, free_index, compliance: compliance.matrix.clone(), damping_time: 0.0, skin, skin_grid }
+        PadModel {
+            name: name.into(),
+            articulation,
+            body,
+            material: material.into(),
+            surface_nodes,
+            rest,
+            free_index,
+            compliance: compliance.matrix.clone(),
+            damping_time: 0.0,
+            skin,
+            skin_grid,
+        }
     }
 
     /// The 3 × 3 compliance block between two free nodes (indices into the compliance), m/N.
@@ -194,7 +215,8 @@ impl Model {
     /// grandparent across a massless connector (they share a joint); pads keep their own
     /// pad–pad test.
     pub fn set_self_collision(&mut self, articulation: usize, on: bool) -> Result<(), ModelError> {
-        let art = self.articulations.get(articulation).ok_or_else(|| ModelError::Contact(format!("self-collision: articulation {articulation} does not exist")))?;
+        let art =
+            self.articulations.get(articulation).ok_or_else(|| ModelError::Contact(format!("self-collision: articulation {articulation} does not exist")))?;
         let bodies = art.body.bodies();
         let adjacent = crate::collision::broad::adjacent_pairs(&art.body);
         self.self_pairs[articulation] = if on {
@@ -222,8 +244,16 @@ impl Model {
             }
         }
         let c = &options.contact;
-        if !(c.margin >= 0.0 && c.margin.is_finite()) || !(0.0..=1.0).contains(&c.penetration_correction) || c.max_sweeps == 0 || !(c.tolerance > 0.0) || !(c.reduction_cell > 0.0) || !(c.proximal >= 0.0 && c.proximal.is_finite()) {
-            return Err(ModelError::Contact(format!("expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}")));
+        if !(c.margin >= 0.0 && c.margin.is_finite())
+            || !(0.0..=1.0).contains(&c.penetration_correction)
+            || c.max_sweeps == 0
+            || !(c.tolerance > 0.0)
+            || !(c.reduction_cell > 0.0)
+            || !(c.proximal >= 0.0 && c.proximal.is_finite())
+        {
+            return Err(ModelError::Contact(format!(
+                "expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}"
+            )));
         }
         let self_pairs = vec![Default::default(); articulations.len()];
         let mut geometries = Vec::new();
@@ -253,7 +283,13 @@ impl Model {
             return Err(err("one rest position and one free index per surface node expected".into()));
         }
         if pad.compliance.nrows() != 3 * free || pad.compliance.ncols() != 3 * free {
-            return Err(err(format!("compliance is {}×{}, expected {}×{} for {free} free surface nodes", pad.compliance.nrows(), pad.compliance.ncols(), 3 * free, 3 * free)));
+            return Err(err(format!(
+                "compliance is {}×{}, expected {}×{} for {free} free surface nodes",
+                pad.compliance.nrows(),
+                pad.compliance.ncols(),
+                3 * free,
+                3 * free
+            )));
         }
         if !(pad.damping_time >= 0.0 && pad.damping_time.is_finite()) {
             return Err(err(format!("damping_time must be a finite time ≥ 0 s, got {}", pad.damping_time)));
@@ -352,7 +388,10 @@ impl State {
             .pads
             .iter()
             .enumerate()
-            .map(|(i, p)| PadState { displacement: vec![Vector3::zeros(); p.rest.len()], surface: PadSurface::new(i as u32, p.surface_nodes.clone(), p.rest.clone()) })
+            .map(|(i, p)| PadState {
+                displacement: vec![Vector3::zeros(); p.rest.len()],
+                surface: PadSurface::new(i as u32, p.surface_nodes.clone(), p.rest.clone()),
+            })
             .collect();
         State { time: 0.0, last_good: articulations.clone(), articulations, pads, warm_start: Vec::new(), work: StepWorkspace::new(model) }
     }

@@ -96,7 +96,8 @@ fn refit_after_deformation_matches_a_rebuild() {
 fn enclosing_ball_is_small_and_contains_everything() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
     for n in [1, 2, 3, 4, 5, 10, 50, 300] {
-        let pts: Vec<Vector3<f64>> = (0..n).map(|_| Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-0.5..0.5), rng.random_range(-0.2..0.2))).collect();
+        let pts: Vec<Vector3<f64>> =
+            (0..n).map(|_| Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-0.5..0.5), rng.random_range(-0.2..0.2))).collect();
         let ball = enclosing_ball(&pts);
         for p in &pts {
             assert!((p - ball.centre).norm() <= ball.radius * (1.0 + 1e-12) + 1e-15);
@@ -111,7 +112,8 @@ fn enclosing_ball_is_small_and_contains_everything() {
         assert!(ball.radius <= around_box + 1e-12);
     }
     // Points on a sphere: the enclosing ball is that sphere.
-    let on_sphere: Vec<Vector3<f64>> = (0..200).map(|_| Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize() * 0.3).collect();
+    let on_sphere: Vec<Vector3<f64>> =
+        (0..200).map(|_| Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize() * 0.3).collect();
     let ball = enclosing_ball(&on_sphere);
     assert!(ball.centre.norm() < 0.01 && (ball.radius - 0.3).abs() < 0.01, "{ball:?}");
 }

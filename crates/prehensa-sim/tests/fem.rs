@@ -159,8 +159,16 @@ fn sphere_indentation_follows_hertz() {
     };
     for p in &curve {
         let f = expected(p.depth);
-        println!("d {:.2} mm: F {:.4e} N, Hertz on a bonded layer {:.4e} N ({:+.1} %), area {:.2} vs πRd {:.2} mm², {} nodes",
-            p.depth * 1e3, p.force, f, 100.0 * (p.force / f - 1.0), p.contact_area * 1e6, pi * r * p.depth * 1e6, p.contact_nodes);
+        println!(
+            "d {:.2} mm: F {:.4e} N, Hertz on a bonded layer {:.4e} N ({:+.1} %), area {:.2} vs πRd {:.2} mm², {} nodes",
+            p.depth * 1e3,
+            p.force,
+            f,
+            100.0 * (p.force / f - 1.0),
+            p.contact_area * 1e6,
+            pi * r * p.depth * 1e6,
+            p.contact_nodes
+        );
         assert!((p.force / f - 1.0).abs() < 0.08, "depth {}", p.depth);
         assert!(p.residual < 1e-9);
     }

@@ -136,11 +136,16 @@ fn adjacent_links_are_excluded() {
     let body = |name: &str, parent: Option<usize>, g: Vec<Geometry>| Body {
         name: name.into(),
         parent,
-        joint: Joint { name: format!("{name}_j"), kind: if parent.is_some() { JointKind::Revolute { axis: Vector3::z(), lower: -1.0, upper: 1.0 } } else { JointKind::Fixed }, placement: Pose::identity() },
+        joint: Joint {
+            name: format!("{name}_j"),
+            kind: if parent.is_some() { JointKind::Revolute { axis: Vector3::z(), lower: -1.0, upper: 1.0 } } else { JointKind::Fixed },
+            placement: Pose::identity(),
+        },
         inertia: Inertia::solid_sphere(0.1, 0.01),
         geometries: g,
     };
-    let mb = MultiBody::new("t", vec![body("base", None, geo("g0")), body("a", Some(0), geo("g1")), body("c", Some(1), vec![]), body("b", Some(2), geo("g2"))]).unwrap();
+    let mb = MultiBody::new("t", vec![body("base", None, geo("g0")), body("a", Some(0), geo("g1")), body("c", Some(1), vec![]), body("b", Some(2), geo("g2"))])
+        .unwrap();
     let pairs = adjacent_pairs(&mb);
     assert!(pairs.contains(&(0, 1)) && pairs.contains(&(1, 2)) && pairs.contains(&(2, 3)) && pairs.contains(&(1, 3)));
     assert!(!pairs.contains(&(0, 3)));

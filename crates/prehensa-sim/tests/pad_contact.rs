@@ -14,13 +14,19 @@ use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose, S
 const RADIUS: f64 = 0.02;
 
 fn rigid(name: &str, shape: Option<Shape>, inertia: Inertia) -> MultiBody {
-    MultiBody::new(name, vec![Body {
-        name: name.into(),
-        parent: None,
-        joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia,
-        geometries: shape.into_iter().map(|shape| Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() }).collect(),
-    }])
+    MultiBody::new(
+        name,
+        vec![Body {
+            name: name.into(),
+            parent: None,
+            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia,
+            geometries: shape
+                .into_iter()
+                .map(|shape| Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() })
+                .collect(),
+        }],
+    )
     .unwrap()
 }
 
@@ -37,7 +43,8 @@ fn ball(resolution: usize, mu: f64) -> Ball {
     let compliance = SurfaceCompliance::compute(&mesh, &material, Formulation::P1, &fixed).unwrap();
     let plane = rigid("plane", Some(Shape::HalfSpace), Inertia::zero());
     let body = rigid("ball", None, Inertia::solid_sphere(0.05, RADIUS));
-    let options = StepOptions { contact: ContactOptions { max_per_pair: 10_000, tolerance: 1e-9, max_sweeps: 500, ..Default::default() }, ..Default::default() };
+    let options =
+        StepOptions { contact: ContactOptions { max_per_pair: 10_000, tolerance: 1e-9, max_sweeps: 500, ..Default::default() }, ..Default::default() };
     let mut model = Model::new(
         vec![
             ArticulationModel { name: "plane".into(), body: plane, base: Base::Fixed, joint_damping: vec![] },
@@ -165,5 +172,9 @@ fn an_elastic_ball_rests_on_an_elastic_slab() {
     let z = state.articulations[1].base_pose.translation[2];
     let v = state.articulations[1].v.norm();
     assert!(z < 0.01 - zmin && z > 0.01 - zmin - 5e-3 && v < 1e-5, "z {z}, speed {v}");
-    eprintln!("ball on slab: sank {:.3} mm, slab dented {slab:.2e} m, ball flattened {ball:.2e} m, {} contacts", (0.01 - zmin - z) * 1e3, report.contacts.len());
+    eprintln!(
+        "ball on slab: sank {:.3} mm, slab dented {slab:.2e} m, ball flattened {ball:.2e} m, {} contacts",
+        (0.01 - zmin - z) * 1e3,
+        report.contacts.len()
+    );
 }

@@ -18,7 +18,9 @@ fn parry_distance(shape: &Shape, p: &Vector3<f64>) -> (f64, PVec) {
     let proj = match *shape {
         Shape::Sphere { radius } => Ball::new(radius).project_local_point(q, false),
         Shape::Box { half_extents } => Cuboid::new(PVec::new(half_extents[0], half_extents[1], half_extents[2])).project_local_point(q, false),
-        Shape::Capsule { radius, half_length } => Capsule::new(PVec::new(-half_length, 0.0, 0.0), PVec::new(half_length, 0.0, 0.0), radius).project_local_point(q, false),
+        Shape::Capsule { radius, half_length } => {
+            Capsule::new(PVec::new(-half_length, 0.0, 0.0), PVec::new(half_length, 0.0, 0.0), radius).project_local_point(q, false)
+        }
         Shape::Cylinder { radius, half_length } => Cylinder::new(half_length, radius).project_local_point(q, false),
         Shape::HalfSpace => HalfSpace::new(PVec::Z).project_local_point(q, false),
         // parry's oriented mesh: inside/outside from its pseudonormals, as ours.
@@ -43,7 +45,14 @@ fn primitives_match_parry3d() {
         Shape::Cylinder { radius: 0.01, half_length: 0.025 },
         Shape::HalfSpace,
         // A die block with a V groove (concave), as a triangle mesh.
-        Shape::Mesh(prehensa_sim::collision::MeshShape::prism("die", &[[-0.03, -0.03], [0.03, -0.03], [0.03, 0.02], [0.008, 0.02], [0.0, 0.01], [-0.008, 0.02], [-0.03, 0.02]], 0.06).unwrap()),
+        Shape::Mesh(
+            prehensa_sim::collision::MeshShape::prism(
+                "die",
+                &[[-0.03, -0.03], [0.03, -0.03], [0.03, 0.02], [0.008, 0.02], [0.0, 0.01], [-0.008, 0.02], [-0.03, 0.02]],
+                0.06,
+            )
+            .unwrap(),
+        ),
     ];
     for shape in &shapes {
         let mut worst: f64 = 0.0;

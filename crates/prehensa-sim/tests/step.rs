@@ -9,13 +9,16 @@ use prehensa_sim::{Body, Inertia, Joint, JointKind, MultiBody, Pose};
 
 fn block(mass: f64) -> MultiBody {
     let inertia = Inertia::solid_box(mass / 1e-3, Vector3::new(0.1, 0.1, 0.1), Vector3::zeros());
-    MultiBody::new("block", vec![Body {
-        name: "block".into(),
-        parent: None,
-        joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia,
-        geometries: vec![],
-    }])
+    MultiBody::new(
+        "block",
+        vec![Body {
+            name: "block".into(),
+            parent: None,
+            joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia,
+            geometries: vec![],
+        }],
+    )
     .unwrap()
 }
 
@@ -32,11 +35,20 @@ fn arm() -> MultiBody {
         inertia: Inertia::solid_cylinder_along_x(1000.0, 0.01, 0.1),
         geometries: vec![],
     };
-    MultiBody::new("arm", vec![
-        Body { name: "base".into(), parent: None, joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() }, inertia: Inertia::zero(), geometries: vec![] },
-        link("l1", 0, 0.0),
-        link("l2", 1, 0.1),
-    ])
+    MultiBody::new(
+        "arm",
+        vec![
+            Body {
+                name: "base".into(),
+                parent: None,
+                joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
+                inertia: Inertia::zero(),
+                geometries: vec![],
+            },
+            link("l1", 0, 0.0),
+            link("l2", 1, 0.1),
+        ],
+    )
     .unwrap()
 }
 
@@ -142,7 +154,8 @@ fn runaway_is_rolled_back() {
     let mut state = State::new(&model, &[Pose::identity()]);
     let mut force = DVector::zeros(6);
     force[0] = 1e12;
-    let report = step(&model, &mut state, &Inputs { actuation: &[Actuation { force, stiffness: DMatrix::zeros(6, 6), damping: DMatrix::zeros(6, 6) }] }).unwrap();
+    let report =
+        step(&model, &mut state, &Inputs { actuation: &[Actuation { force, stiffness: DMatrix::zeros(6, 6), damping: DMatrix::zeros(6, 6) }] }).unwrap();
     assert_eq!(report.fallbacks.len(), 1, "{report:?}");
     assert!(matches!(report.fallbacks[0].reason, FallbackReason::Runaway { .. }), "{}", report.fallbacks[0].reason);
     assert_eq!(state.articulations[0].base_pose, Pose::identity());
@@ -174,13 +187,16 @@ fn unsupported_timesteps_are_refused() {
 
 fn shape_body(name: &str, shape: prehensa_sim::Shape, mass: f64) -> MultiBody {
     let inertia = if mass > 0.0 { Inertia::solid_sphere(mass, 0.05) } else { Inertia::zero() };
-    MultiBody::new(name, vec![Body {
-        name: name.into(),
-        parent: None,
-        joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia,
-        geometries: vec![prehensa_sim::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() }],
-    }])
+    MultiBody::new(
+        name,
+        vec![Body {
+            name: name.into(),
+            parent: None,
+            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia,
+            geometries: vec![prehensa_sim::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() }],
+        }],
+    )
     .unwrap()
 }
 
@@ -220,13 +236,21 @@ fn a_solve_stopped_at_its_cap_is_reported_unconverged() {
     // the step still applies the (feasible) impulses, and says the solve did not converge.
     let ground = shape_body("ground", prehensa_sim::Shape::HalfSpace, 0.0);
     let half = Vector3::new(0.05, 0.03, 0.02);
-    let cube = MultiBody::new("cube", vec![Body {
-        name: "cube".into(),
-        parent: None,
-        joint: Joint { name: "cube_root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia: Inertia::solid_box(1000.0, 2.0 * half, Vector3::zeros()),
-        geometries: vec![prehensa_sim::Geometry { name: "cube_shape".into(), shape: prehensa_sim::Shape::Box { half_extents: half }, pose: Pose::identity(), material: "steel".into() }],
-    }])
+    let cube = MultiBody::new(
+        "cube",
+        vec![Body {
+            name: "cube".into(),
+            parent: None,
+            joint: Joint { name: "cube_root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia: Inertia::solid_box(1000.0, 2.0 * half, Vector3::zeros()),
+            geometries: vec![prehensa_sim::Geometry {
+                name: "cube_shape".into(),
+                shape: prehensa_sim::Shape::Box { half_extents: half },
+                pose: Pose::identity(),
+                material: "steel".into(),
+            }],
+        }],
+    )
     .unwrap();
     let mut options = StepOptions::default();
     options.contact.max_sweeps = 1;
@@ -255,21 +279,44 @@ fn a_solve_stopped_at_its_cap_is_reported_unconverged() {
 fn self_collision_stops_a_link_on_its_own_base() {
     use prehensa_sim::Geometry;
     use prehensa_sim::Shape;
-    let capsule = |name: &str| Geometry { name: name.into(), shape: Shape::Capsule { radius: 0.01, half_length: 0.05 }, pose: Pose::from_translation(Vector3::new(0.05, 0.0, 0.0)), material: "steel".into() };
+    let capsule = |name: &str| Geometry {
+        name: name.into(),
+        shape: Shape::Capsule { radius: 0.01, half_length: 0.05 },
+        pose: Pose::from_translation(Vector3::new(0.05, 0.0, 0.0)),
+        material: "steel".into(),
+    };
     let link = |name: &str, parent, x, range: f64| Body {
         name: name.into(),
         parent: Some(parent),
-        joint: Joint { name: format!("{name}_joint"), kind: JointKind::Revolute { axis: Vector3::y(), lower: -range, upper: range }, placement: Pose::from_translation(Vector3::new(x, 0.0, 0.0)) },
+        joint: Joint {
+            name: format!("{name}_joint"),
+            kind: JointKind::Revolute { axis: Vector3::y(), lower: -range, upper: range },
+            placement: Pose::from_translation(Vector3::new(x, 0.0, 0.0)),
+        },
         inertia: Inertia::solid_cylinder_along_x(1000.0, 0.01, 0.1),
         geometries: vec![capsule(&format!("{name}_capsule"))],
     };
     // Block top at z = −0.03, from x = 0.13 to 0.25; the first link held level by its limits.
-    let block = Geometry { name: "block".into(), shape: Shape::Box { half_extents: Vector3::new(0.06, 0.05, 0.085) }, pose: Pose::from_translation(Vector3::new(0.19, 0.0, -0.115)), material: "steel".into() };
-    let arm = MultiBody::new("arm", vec![
-        Body { name: "base".into(), parent: None, joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() }, inertia: Inertia::zero(), geometries: vec![block] },
-        link("l1", 0, 0.0, 1e-3),
-        link("l2", 1, 0.1, 3.0),
-    ])
+    let block = Geometry {
+        name: "block".into(),
+        shape: Shape::Box { half_extents: Vector3::new(0.06, 0.05, 0.085) },
+        pose: Pose::from_translation(Vector3::new(0.19, 0.0, -0.115)),
+        material: "steel".into(),
+    };
+    let arm = MultiBody::new(
+        "arm",
+        vec![
+            Body {
+                name: "base".into(),
+                parent: None,
+                joint: Joint { name: "root".into(), kind: JointKind::Fixed, placement: Pose::identity() },
+                inertia: Inertia::zero(),
+                geometries: vec![block],
+            },
+            link("l1", 0, 0.0, 1e-3),
+            link("l2", 1, 0.1, 3.0),
+        ],
+    )
     .unwrap();
     for on in [true, false] {
         let mut model = model_of(arm.clone(), Base::Fixed, 1e-3);

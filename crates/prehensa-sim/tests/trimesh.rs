@@ -45,7 +45,11 @@ fn inside(mesh: &TetMesh, p: &Vector3<f64>) -> bool {
 #[test]
 fn signed_distance_matches_brute_force() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
-    for volume in [TetMesh::sphere(0.01, 4).unwrap(), TetMesh::box_mesh(Vector3::new(0.02, 0.01, 0.01), 0.005).unwrap(), TetMesh::cylindrical_shell(0.004, 0.008, 0.02, 3.0, 1).unwrap()] {
+    for volume in [
+        TetMesh::sphere(0.01, 4).unwrap(),
+        TetMesh::box_mesh(Vector3::new(0.02, 0.01, 0.01), 0.005).unwrap(),
+        TetMesh::cylindrical_shell(0.004, 0.008, 0.02, 3.0, 1).unwrap(),
+    ] {
         let faces = volume.boundary_faces();
         let surface = TriMesh::new(volume.nodes().to_vec(), faces.clone());
         for _ in 0..300 {

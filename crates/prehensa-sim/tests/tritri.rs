@@ -14,7 +14,8 @@ fn random_triangle(rng: &mut impl Rng, centre: Vector3<f64>, size: f64) -> [Vect
 }
 
 fn parry(a: &[Vector3<f64>; 3], b: &[Vector3<f64>; 3]) -> bool {
-    let t = |x: &[Vector3<f64>; 3]| Triangle::new(PVec::new(x[0][0], x[0][1], x[0][2]), PVec::new(x[1][0], x[1][1], x[1][2]), PVec::new(x[2][0], x[2][1], x[2][2]));
+    let t =
+        |x: &[Vector3<f64>; 3]| Triangle::new(PVec::new(x[0][0], x[0][1], x[0][2]), PVec::new(x[1][0], x[1][1], x[1][2]), PVec::new(x[2][0], x[2][1], x[2][2]));
     intersection_test(&PPose::IDENTITY, &t(a), &PPose::IDENTITY, &t(b)).unwrap().intersecting
 }
 
@@ -55,7 +56,10 @@ fn mesh_pairs_equal_brute_force() {
     let plate = TetMesh::box_mesh(Vector3::new(0.04, 0.03, 0.004), 0.004).unwrap();
     let mut total = 0;
     for _ in 0..10 {
-        let pa = Pose::from_xyz_rpy(Vector3::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01), rng.random_range(-0.008..0.012)), Vector3::new(rng.random_range(-3.0..3.0), 0.3, 1.0));
+        let pa = Pose::from_xyz_rpy(
+            Vector3::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01), rng.random_range(-0.008..0.012)),
+            Vector3::new(rng.random_range(-3.0..3.0), 0.3, 1.0),
+        );
         let (a, b) = (tri(&ball, &pa), tri(&plate, &Pose::identity()));
         let fast = mesh_intersections(&a, &b);
         let mut brute = Vec::new();

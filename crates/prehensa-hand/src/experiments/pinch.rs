@@ -86,7 +86,17 @@ const MATERIAL: &str = "pulp";
 const OBJECT: &str = "object";
 
 fn body(name: &str, inertia: Inertia, geometries: Vec<Geometry>) -> MultiBody {
-    MultiBody::new(name, vec![Body { name: name.into(), parent: None, joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() }, inertia, geometries }]).expect("one body is a tree")
+    MultiBody::new(
+        name,
+        vec![Body {
+            name: name.into(),
+            parent: None,
+            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia,
+            geometries,
+        }],
+    )
+    .expect("one body is a tree")
 }
 
 impl Pinch {
@@ -117,7 +127,11 @@ impl Pinch {
         let cyl_inertia = Inertia { mass: m, com: Vector3::zeros(), inertia: Matrix3::from_diagonal(&Vector3::new(across, across, 0.5 * m * r * r)) };
         // Our cylinders run along their frame's x: turn x into z.
         let upright = Pose::new(Matrix3::from_columns(&[Vector3::z(), Vector3::x(), Vector3::y()]), Vector3::zeros());
-        let cylinder = body(OBJECT, cyl_inertia, vec![Geometry { name: "cylinder".into(), shape: Shape::Cylinder { radius: r, half_length }, pose: upright, material: OBJECT.into() }]);
+        let cylinder = body(
+            OBJECT,
+            cyl_inertia,
+            vec![Geometry { name: "cylinder".into(), shape: Shape::Cylinder { radius: r, half_length }, pose: upright, material: OBJECT.into() }],
+        );
         let finger_mass = 0.02;
         let finger_inertia = Inertia { mass: finger_mass, com: Vector3::zeros(), inertia: Matrix3::identity() * 2e-6 };
         // Link axes in the world: finger along +x; palmar (−z) towards the cylinder.
@@ -133,7 +147,12 @@ impl Pinch {
         let fingers = [place(facing_plus_y), place(facing_minus_y)];
         let mut articulations = vec![ArticulationModel { name: OBJECT.into(), body: cylinder, base: Base::Free, joint_damping: vec![] }];
         for k in 0..2 {
-            articulations.push(ArticulationModel { name: format!("finger{k}"), body: body(&format!("finger{k}"), finger_inertia, vec![]), base: Base::Free, joint_damping: vec![] });
+            articulations.push(ArticulationModel {
+                name: format!("finger{k}"),
+                body: body(&format!("finger{k}"), finger_inertia, vec![]),
+                base: Base::Free,
+                joint_damping: vec![],
+            });
         }
         let mut model = Model::new(articulations, options)?;
         model.friction = FrictionTable::uniform(FrictionCoefficients::same(0.0));
@@ -205,7 +224,11 @@ impl Pinch {
         let slip = slip_history.last().copied().unwrap_or(0.0);
         // Relative speed over the last 50 ms.
         let window = 50.min(last_offsets.len().saturating_sub(1)).max(1);
-        let final_speed = if last_offsets.len() > window { (last_offsets[last_offsets.len() - 1] - last_offsets[last_offsets.len() - 1 - window]).abs() / (window as f64 * self.timestep) } else { 0.0 };
+        let final_speed = if last_offsets.len() > window {
+            (last_offsets[last_offsets.len() - 1] - last_offsets[last_offsets.len() - 1 - window]).abs() / (window as f64 * self.timestep)
+        } else {
+            0.0
+        };
         let in_contact = contact_count > 0;
         let held = in_contact && final_speed < 1e-3 && slip < 0.5 * half_length;
         Ok(PinchResult {

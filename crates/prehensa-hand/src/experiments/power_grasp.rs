@@ -92,12 +92,27 @@ fn grasp_posture(hand: &Hand) -> Vec<f64> {
     let t = THUMB_OPEN_DEG;
     let targets = [
         // thumb: cmc_abd, cmc_flex, mcp, ip
-        deg(t[0]), deg(t[1]), deg(t[2]), deg(t[3]),
+        deg(t[0]),
+        deg(t[1]),
+        deg(t[2]),
+        deg(t[3]),
         // index, middle, ring, little: mcp_abd, mcp_flex, pip, dip
-        0.0, deg(80.0), deg(100.0), deg(60.0),
-        0.0, deg(80.0), deg(100.0), deg(60.0),
-        0.0, deg(80.0), deg(100.0), deg(60.0),
-        0.0, deg(80.0), deg(100.0), deg(60.0),
+        0.0,
+        deg(80.0),
+        deg(100.0),
+        deg(60.0),
+        0.0,
+        deg(80.0),
+        deg(100.0),
+        deg(60.0),
+        0.0,
+        deg(80.0),
+        deg(100.0),
+        deg(60.0),
+        0.0,
+        deg(80.0),
+        deg(100.0),
+        deg(60.0),
     ];
     targets.iter().zip(hand.joint_limits()).map(|(t, (lo, hi))| t.clamp(lo, hi)).collect()
 }
@@ -116,7 +131,14 @@ impl PowerGrasp {
         let lowest = spec.pads.palm.iter().map(|p| p.centre[2] - p.semi_axes[2]).fold(-0.5 * spec.palm.thickness, f64::min);
         let centre = palm.transform_point(&Vector3::new(0.25 * spec.palm.length, 0.0, lowest - 0.0005 - self.radius));
         let across = Matrix3::from_columns(&[Vector3::y(), -Vector3::x(), Vector3::z()]);
-        scene.add_body(SceneBody { name: "cylinder".into(), shape: BodyShape::Cylinder(self.radius, self.length), mass: self.mass, pose: Pose::new(across, centre), device: None, material: "steel".into() });
+        scene.add_body(SceneBody {
+            name: "cylinder".into(),
+            shape: BodyShape::Cylinder(self.radius, self.length),
+            mass: self.mass,
+            pose: Pose::new(across, centre),
+            device: None,
+            material: "steel".into(),
+        });
         // Two V-less cradles at the ends, beyond the hand's width: a support under each end and a
         // stop behind it (the closing fingers push the cylinder towards the wrist), both below
         // the cylinder's axis so that the lift clears them.
@@ -125,12 +147,25 @@ impl PowerGrasp {
         for (name, side) in [("left", 1.0), ("right", -1.0)] {
             let y = side * (0.5 * self.length - 0.5 * support[1]);
             let at = Vector3::new(centre[0], y, centre[2] - self.radius - 0.5 * support[2]);
-            scene.add_fixed(SceneFixed { name: format!("support_{name}"), shape: Shape::Box { half_extents: support * 0.5 }, pose: Pose::from_translation(at), material: "steel".into() });
+            scene.add_fixed(SceneFixed {
+                name: format!("support_{name}"),
+                shape: Shape::Box { half_extents: support * 0.5 },
+                pose: Pose::from_translation(at),
+                material: "steel".into(),
+            });
             let at = Vector3::new(centre[0] - self.radius - 0.5 * stop[0] - 2e-4, y, centre[2] - 0.5 * stop[2]);
-            scene.add_fixed(SceneFixed { name: format!("stop_{name}"), shape: Shape::Box { half_extents: stop * 0.5 }, pose: Pose::from_translation(at), material: "steel".into() });
+            scene.add_fixed(SceneFixed {
+                name: format!("stop_{name}"),
+                shape: Shape::Box { half_extents: stop * 0.5 },
+                pose: Pose::from_translation(at),
+                material: "steel".into(),
+            });
         }
         if let Some((s, d)) = self.mu {
-            scene.friction.set("skin", "steel", prehensa_sim::friction::FrictionCoefficients { static_mu: s, dynamic_mu: d }).map_err(|e| SimulationError::Setting(format!("power grasp: mu: {e}")))?;
+            scene
+                .friction
+                .set("skin", "steel", prehensa_sim::friction::FrictionCoefficients { static_mu: s, dynamic_mu: d })
+                .map_err(|e| SimulationError::Setting(format!("power grasp: mu: {e}")))?;
         }
         Ok(scene)
     }

@@ -11,8 +11,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::volumes::{enclosing_ball, Aabb, Ball};
 use super::stack::InlineStack;
+use super::volumes::{enclosing_ball, Aabb, Ball};
 
 /// A bounding volume a tree can be built of.
 pub trait Volume: Clone + std::fmt::Debug {
@@ -232,7 +232,11 @@ impl<V: Volume> Bvh<V> {
                 Some((a, b)) => 1 + d(nodes, a).max(d(nodes, b)),
             }
         }
-        if self.nodes.is_empty() { 0 } else { d(&self.nodes, 0) }
+        if self.nodes.is_empty() {
+            0
+        } else {
+            d(&self.nodes, 0)
+        }
     }
 
     /// The root volume.

@@ -41,7 +41,11 @@ pub fn parse_obj(file: &str, text: &str) -> Result<Surface, MeshShapeError> {
         let mut it = line.split('#').next().unwrap_or("").split_whitespace();
         match it.next() {
             Some("v") => {
-                let xyz: Vec<f64> = it.take(3).map(|t| t.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| fail(file, format!("line {}: expected 'v x y z' with numbers", n + 1)))?;
+                let xyz: Vec<f64> = it
+                    .take(3)
+                    .map(|t| t.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| fail(file, format!("line {}: expected 'v x y z' with numbers", n + 1)))?;
                 if xyz.len() != 3 {
                     return Err(fail(file, format!("line {}: expected 'v x y z'", n + 1)));
                 }
@@ -50,7 +54,8 @@ pub fn parse_obj(file: &str, text: &str) -> Result<Surface, MeshShapeError> {
             Some("f") => {
                 let mut face = Vec::new();
                 for t in it {
-                    let index: i64 = t.split('/').next().unwrap_or("").parse().map_err(|_| fail(file, format!("line {}: expected vertex indices, got '{t}'", n + 1)))?;
+                    let index: i64 =
+                        t.split('/').next().unwrap_or("").parse().map_err(|_| fail(file, format!("line {}: expected vertex indices, got '{t}'", n + 1)))?;
                     let resolved = if index > 0 { index - 1 } else { vertices.len() as i64 + index };
                     if index == 0 || resolved < 0 || resolved >= vertices.len() as i64 {
                         return Err(fail(file, format!("line {}: vertex index {index} out of range (1..={} so far)", n + 1, vertices.len())));
@@ -85,7 +90,10 @@ pub fn parse_stl(file: &str, bytes: &[u8]) -> Result<Surface, MeshShapeError> {
         for (n, line) in text.lines().enumerate() {
             let mut it = line.split_whitespace();
             if it.next() == Some("vertex") {
-                let xyz: Vec<f64> = it.map(|t| t.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| fail(file, format!("line {}: expected 'vertex x y z' with numbers", n + 1)))?;
+                let xyz: Vec<f64> = it
+                    .map(|t| t.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| fail(file, format!("line {}: expected 'vertex x y z' with numbers", n + 1)))?;
                 if xyz.len() != 3 {
                     return Err(fail(file, format!("line {}: expected 'vertex x y z'", n + 1)));
                 }

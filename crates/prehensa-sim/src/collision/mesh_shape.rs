@@ -74,7 +74,9 @@ impl MeshShape {
                 used[t[k]] = true;
                 let edge = (t[k], t[(k + 1) % 3]);
                 if let Some(g) = directed.insert(edge, f) {
-                    return Err(fail(format!("edge {edge:?} is run the same way by triangles {g} and {f}: expected consistently oriented triangles (each edge once each way)")));
+                    return Err(fail(format!(
+                        "edge {edge:?} is run the same way by triangles {g} and {f}: expected consistently oriented triangles (each edge once each way)"
+                    )));
                 }
             }
         }
@@ -91,7 +93,8 @@ impl MeshShape {
         let points: Vec<PVec> = vertices.iter().map(|v| PVec::new(v[0], v[1], v[2])).collect();
         let indices: Vec<[u32; 3]> = triangles.iter().map(|t| t.map(|i| i as u32)).collect();
         // Oriented with internal edges fixed: contacts on a flat face never take an edge's normal.
-        let parry = SharedShape::trimesh_with_flags(points, indices, TriMeshFlags::ORIENTED | TriMeshFlags::FIX_INTERNAL_EDGES).map_err(|e| fail(format!("parry3d refused it: {e:?}")))?;
+        let parry = SharedShape::trimesh_with_flags(points, indices, TriMeshFlags::ORIENTED | TriMeshFlags::FIX_INTERNAL_EDGES)
+            .map_err(|e| fail(format!("parry3d refused it: {e:?}")))?;
         Ok(MeshShape(Arc::new(MeshData { name: name.to_string(), mesh: TriMesh::new(vertices, triangles), parry, volume })))
     }
 
@@ -262,7 +265,8 @@ mod tests {
     use super::*;
 
     fn cube(h: f64) -> (Vec<Vector3<f64>>, Vec<[usize; 3]>) {
-        let v: Vec<Vector3<f64>> = (0..8).map(|i| Vector3::new(if i & 1 == 0 { -h } else { h }, if i & 2 == 0 { -h } else { h }, if i & 4 == 0 { -h } else { h })).collect();
+        let v: Vec<Vector3<f64>> =
+            (0..8).map(|i| Vector3::new(if i & 1 == 0 { -h } else { h }, if i & 2 == 0 { -h } else { h }, if i & 4 == 0 { -h } else { h })).collect();
         let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
         let t = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
         (v, t)

@@ -83,7 +83,17 @@ impl PadSurface {
     /// own box).
     /// `candidates` is scratch, reused between calls.
     #[allow(clippy::too_many_arguments)]
-    pub fn contacts_with(&self, body: u32, geometry: u32, shape: &Shape, pose: &Pose, shape_box: &Aabb, margin: f64, candidates: &mut Vec<usize>, out: &mut Vec<NodeContact>) {
+    pub fn contacts_with(
+        &self,
+        body: u32,
+        geometry: u32,
+        shape: &Shape,
+        pose: &Pose,
+        shape_box: &Aabb,
+        margin: f64,
+        candidates: &mut Vec<usize>,
+        out: &mut Vec<NodeContact>,
+    ) {
         if let Shape::Mesh(m) = shape {
             // The contact is the node's against this geometry, whichever triangle is nearest.
             return self.mesh_contacts(body, geometry, m.mesh(), pose, margin, candidates, out);
@@ -143,7 +153,18 @@ impl PadSurface {
     /// node already inside), and `found(k, gap, point, normal, triangle)` gets it, point and
     /// normal in the skin's frame. `near` is scratch, reused between calls.
     #[allow(clippy::too_many_arguments)]
-    pub fn near_skin(&self, region: &Aabb, skin_pose: &Pose, skin: &TriMesh, grid: &DistanceGrid, cull: f64, limit: f64, keep: impl Fn(usize) -> bool, near: &mut Vec<usize>, mut found: impl FnMut(usize, f64, Vector3<f64>, Vector3<f64>, usize)) {
+    pub fn near_skin(
+        &self,
+        region: &Aabb,
+        skin_pose: &Pose,
+        skin: &TriMesh,
+        grid: &DistanceGrid,
+        cull: f64,
+        limit: f64,
+        keep: impl Fn(usize) -> bool,
+        near: &mut Vec<usize>,
+        mut found: impl FnMut(usize, f64, Vector3<f64>, Vector3<f64>, usize),
+    ) {
         self.nodes_in(region, near);
         near.sort_unstable();
         let to_skin = skin_pose.inverse();

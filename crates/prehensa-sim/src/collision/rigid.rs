@@ -6,8 +6,8 @@ use parry3d_f64::math::{Mat3 as PMat3, Pose3 as PPose, Rot3 as PRot, Vector as P
 use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{ContactManifold, ContactManifoldsWorkspace, DefaultQueryDispatcher, PersistentQueryDispatcher, TrackedContact};
-use parry3d_f64::shape::{PackedFeatureId, PolygonalFeature, PolygonalFeatureMap};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace, SharedShape};
+use parry3d_f64::shape::{PackedFeatureId, PolygonalFeature, PolygonalFeatureMap};
 
 use crate::multibody::Shape;
 use crate::se3::Pose;
@@ -192,7 +192,14 @@ pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, scra
 /// where parry's dispatcher makes a new one per call) when they overlap, then the two support
 /// features clipped against each other, plus the closest pair itself, radii added — the same
 /// construction as parry's `contact_manifold_pfm_pfm` without its persistence.
-fn polygonal_manifold(pos12: &PPose, (pfm1, r1): (&dyn PolygonalFeatureMap, f64), (pfm2, r2): (&dyn PolygonalFeatureMap, f64), prediction: f64, epa: &mut EPA, manifold: &mut ContactManifold<(), ()>) {
+fn polygonal_manifold(
+    pos12: &PPose,
+    (pfm1, r1): (&dyn PolygonalFeatureMap, f64),
+    (pfm2, r2): (&dyn PolygonalFeatureMap, f64),
+    prediction: f64,
+    epa: &mut EPA,
+    manifold: &mut ContactManifold<(), ()>,
+) {
     let dir = pos12.translation.try_normalize().unwrap_or(PVec::X);
     let mut simplex = VoronoiSimplex::new();
     simplex.reset(CsoPoint::from_shapes(pos12, pfm1, pfm2, dir));
@@ -236,7 +243,12 @@ mod tests {
             assert!((c.point_a[2] - lift).abs() < 1e-12 && c.point_b[2].abs() < 1e-12);
         }
         let mut far = Vec::new();
-        rigid_contacts((&Shape::Box { half_extents: Vector3::repeat(0.05) }, &Pose::from_translation(Vector3::new(0.0, 0.0, 0.06))), (&Shape::HalfSpace, &plane), 1e-3, &mut far);
+        rigid_contacts(
+            (&Shape::Box { half_extents: Vector3::repeat(0.05) }, &Pose::from_translation(Vector3::new(0.0, 0.0, 0.06))),
+            (&Shape::HalfSpace, &plane),
+            1e-3,
+            &mut far,
+        );
         assert!(far.is_empty());
     }
 
@@ -265,7 +277,11 @@ mod tests {
         // separated within the margin and penetrating.
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
-        let shapes = [Shape::Capsule { radius: 0.008, half_length: 0.02 }, Shape::Cylinder { radius: 0.03, half_length: 0.1 }, Shape::Box { half_extents: Vector3::new(0.04, 0.02, 0.01) }];
+        let shapes = [
+            Shape::Capsule { radius: 0.008, half_length: 0.02 },
+            Shape::Cylinder { radius: 0.03, half_length: 0.1 },
+            Shape::Box { half_extents: Vector3::new(0.04, 0.02, 0.01) },
+        ];
         let mut scratch = RigidScratch::default();
         let (mut compared, mut penetrating) = (0, 0);
         for k in 0..3000 {
@@ -280,7 +296,10 @@ mod tests {
             let pos12 = a.pose.inv_mul(&b.pose);
             let (mut manifolds, mut workspace) = (Vec::<ContactManifold<(), ()>>::new(), None);
             DefaultQueryDispatcher.contact_manifolds(&pos12, &*sa.shape, &*sb.shape, 2e-3, &mut manifolds, &mut workspace).unwrap();
-            let theirs: Vec<(f64, Vector3<f64>)> = manifolds.iter().flat_map(|m| m.points.iter().filter(|c| c.dist <= 2e-3).map(|c| (c.dist, from_parry(a.pose.transform_point(c.local_p1))))).collect();
+            let theirs: Vec<(f64, Vector3<f64>)> = manifolds
+                .iter()
+                .flat_map(|m| m.points.iter().filter(|c| c.dist <= 2e-3).map(|c| (c.dist, from_parry(a.pose.transform_point(c.local_p1)))))
+                .collect();
             assert_eq!(ours.len(), theirs.len(), "pair {k}");
             for (o, (dist, point)) in ours.iter().zip(&theirs) {
                 assert!((o.gap - dist).abs() < 1e-12 && (o.point_a - point).norm() < 1e-12, "pair {k}: {o:?} against {dist} at {point:?}");

@@ -79,7 +79,15 @@ impl TriMesh {
             })
             .collect();
         let edges = slots.len();
-        let mut mesh = TriMesh { vertices, triangles, face_normals: Vec::new(), vertex_normals: Vec::new(), edge_slots, edge_normals: vec![Vector3::zeros(); edges], tree: Bvh::build(&[], 1) };
+        let mut mesh = TriMesh {
+            vertices,
+            triangles,
+            face_normals: Vec::new(),
+            vertex_normals: Vec::new(),
+            edge_slots,
+            edge_normals: vec![Vector3::zeros(); edges],
+            tree: Bvh::build(&[], 1),
+        };
         mesh.recompute();
         let prims: Vec<Vec<Vector3<f64>>> = mesh.triangles.iter().map(|t| t.iter().map(|&v| mesh.vertices[v]).collect()).collect();
         mesh.tree = Bvh::build(&prims, 2);
@@ -157,13 +165,20 @@ impl TriMesh {
     /// and the triangle; `None` if no triangle is closer than `limit`.
     pub fn signed_distance(&self, p: &Vector3<f64>, limit: f64) -> Option<(f64, Vector3<f64>, Vector3<f64>, usize)> {
         let (v, t) = (&self.vertices, &self.triangles);
-        let (tri, dist) = self.tree.nearest(|b: &Aabb| b.distance_to(p), |k| (closest_on_triangle(p, &v[t[k][0]], &v[t[k][1]], &v[t[k][2]]).0 - p).norm(), limit)?;
+        let (tri, dist) =
+            self.tree.nearest(|b: &Aabb| b.distance_to(p), |k| (closest_on_triangle(p, &v[t[k][0]], &v[t[k][1]], &v[t[k][2]]).0 - p).norm(), limit)?;
         let (c, feature) = closest_on_triangle(p, &v[t[tri][0]], &v[t[tri][1]], &v[t[tri][2]]);
         let pseudo = match feature {
             Feature::Face => self.face_normals[tri],
             Feature::Vertex(k) => self.vertex_normals[t[tri][k]],
             // Edges 0–1, 1–2, 2–0 are slots 0, 1, 2; the closest-point routine names them (0, 1), (1, 2), (0, 2).
-            Feature::Edge(a, b) => self.edge_normals[self.edge_slots[tri][match (a, b) { (0, 1) => 0, (1, 2) => 1, _ => 2 }]],
+            Feature::Edge(a, b) => {
+                self.edge_normals[self.edge_slots[tri][match (a, b) {
+                    (0, 1) => 0,
+                    (1, 2) => 1,
+                    _ => 2,
+                }]]
+            }
         };
         let d = p - c;
         let sign = if d.dot(&pseudo) < 0.0 { -1.0 } else { 1.0 };

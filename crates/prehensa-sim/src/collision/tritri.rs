@@ -16,7 +16,11 @@ fn plane_distances(t: &Tri, other: &Tri) -> ([f64; 3], Vector3<f64>) {
     let eps = 1e-12 * scale;
     let dist = t.map(|p| {
         let s = n.dot(&p) + d;
-        if s.abs() < eps { 0.0 } else { s }
+        if s.abs() < eps {
+            0.0
+        } else {
+            s
+        }
     });
     (dist, n)
 }
@@ -46,8 +50,15 @@ fn segments_cross(a0: Vector2<f64>, a1: Vector2<f64>, b0: Vector2<f64>, b1: Vect
     let cross = |o: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>| (a - o).perp(&(b - o));
     let (d1, d2) = (cross(b0, b1, a0), cross(b0, b1, a1));
     let (d3, d4) = (cross(a0, a1, b0), cross(a0, a1, b1));
-    ((d1 > 0.0) != (d2 > 0.0) || d1 == 0.0 || d2 == 0.0) && ((d3 > 0.0) != (d4 > 0.0) || d3 == 0.0 || d4 == 0.0)
-        && !(d1 == 0.0 && d2 == 0.0 && d3 == 0.0 && d4 == 0.0 && (a0 - b0).dot(&(a1 - b0)) > 0.0 && (a0 - b1).dot(&(a1 - b1)) > 0.0 && (b0 - a0).dot(&(b1 - a0)) > 0.0)
+    ((d1 > 0.0) != (d2 > 0.0) || d1 == 0.0 || d2 == 0.0)
+        && ((d3 > 0.0) != (d4 > 0.0) || d3 == 0.0 || d4 == 0.0)
+        && !(d1 == 0.0
+            && d2 == 0.0
+            && d3 == 0.0
+            && d4 == 0.0
+            && (a0 - b0).dot(&(a1 - b0)) > 0.0
+            && (a0 - b1).dot(&(a1 - b1)) > 0.0
+            && (b0 - a0).dot(&(b1 - a0)) > 0.0)
 }
 
 fn inside_2d(p: Vector2<f64>, t: &[Vector2<f64>; 3]) -> bool {

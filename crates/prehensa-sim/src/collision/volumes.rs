@@ -41,11 +41,13 @@ impl Aabb {
 
     /// The world box around this box moved by `pose` (its eight corners transformed).
     pub fn transformed(&self, pose: &crate::se3::Pose) -> Aabb {
-        let corner = |c: usize| Vector3::new(
-            if c & 1 == 0 { self.min[0] } else { self.max[0] },
-            if c & 2 == 0 { self.min[1] } else { self.max[1] },
-            if c & 4 == 0 { self.min[2] } else { self.max[2] },
-        );
+        let corner = |c: usize| {
+            Vector3::new(
+                if c & 1 == 0 { self.min[0] } else { self.max[0] },
+                if c & 2 == 0 { self.min[1] } else { self.max[1] },
+                if c & 4 == 0 { self.min[2] } else { self.max[2] },
+            )
+        };
         let corners: [Vector3<f64>; 8] = std::array::from_fn(|c| pose.transform_point(&corner(c)));
         Aabb::around(&corners)
     }
@@ -116,11 +118,7 @@ fn ball_through(support: &[Vector3<f64>]) -> Ball {
             // Circumcentre of a tetrahedron: solve 2 (p_i − p_0)·c = |p_i|² − |p_0|².
             let p0 = support[0];
             let m = Matrix3::from_rows(&[(support[1] - p0).transpose(), (support[2] - p0).transpose(), (support[3] - p0).transpose()]) * 2.0;
-            let rhs = Vector3::new(
-                (support[1] - p0).norm_squared(),
-                (support[2] - p0).norm_squared(),
-                (support[3] - p0).norm_squared(),
-            );
+            let rhs = Vector3::new((support[1] - p0).norm_squared(), (support[2] - p0).norm_squared(), (support[3] - p0).norm_squared());
             match m.try_inverse() {
                 Some(inv) if m.determinant().abs() > 1e-30 => {
                     let c = p0 + inv * rhs;

@@ -61,13 +61,16 @@ pub struct InclineResult {
 }
 
 fn rigid(name: &str, shape: Shape, inertia: Inertia, material: &str) -> MultiBody {
-    MultiBody::new(name, vec![Body {
-        name: name.into(),
-        parent: None,
-        joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-        inertia,
-        geometries: vec![Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: material.into() }],
-    }])
+    MultiBody::new(
+        name,
+        vec![Body {
+            name: name.into(),
+            parent: None,
+            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia,
+            geometries: vec![Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: material.into() }],
+        }],
+    )
     .expect("a single body is a valid tree")
 }
 
@@ -89,7 +92,8 @@ impl Incline {
         let options = StepOptions { timestep: self.timestep, ..Default::default() };
         let g = options.gravity.norm();
         let plane = rigid("plane", Shape::HalfSpace, Inertia::zero(), "plane");
-        let block = rigid("block", Shape::Box { half_extents: half }, Inertia::solid_box(self.mass / (8.0 * half.product()), 2.0 * half, Vector3::zeros()), "block");
+        let block =
+            rigid("block", Shape::Box { half_extents: half }, Inertia::solid_box(self.mass / (8.0 * half.product()), 2.0 * half, Vector3::zeros()), "block");
         let mut model = Model::new(
             vec![
                 ArticulationModel { name: "plane".into(), body: plane, base: Base::Fixed, joint_damping: vec![] },
@@ -164,7 +168,11 @@ mod tests {
         }
         // Static above dynamic: tan 30° = 0.577 sticks under μs = 0.6 and, with μs = 0.55,
         // slides at the dynamic coefficient's acceleration.
-        let stick_slip = |mu_s: f64| Incline { angle: 30f64.to_radians(), friction: FrictionCoefficients { static_mu: mu_s, dynamic_mu: 0.5 }, mass: 1.0, duration: 1.0, timestep: 1e-3 }.run().unwrap();
+        let stick_slip = |mu_s: f64| {
+            Incline { angle: 30f64.to_radians(), friction: FrictionCoefficients { static_mu: mu_s, dynamic_mu: 0.5 }, mass: 1.0, duration: 1.0, timestep: 1e-3 }
+                .run()
+                .unwrap()
+        };
         assert!(!stick_slip(0.6).sliding);
         let r = stick_slip(0.55);
         let expected = 9.81 * (0.5 - 0.5 * 30f64.to_radians().cos());

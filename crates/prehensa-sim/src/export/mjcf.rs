@@ -27,7 +27,13 @@ fn geom(out: &mut String, indent: &str, g: &Geometry) {
     let p = &g.pose;
     match g.shape {
         Shape::Box { half_extents } => {
-            let _ = writeln!(out, "{indent}<geom name=\"{name}\" type=\"box\" size=\"{}\" pos=\"{}\" quat=\"{}\"/>", triple(&half_extents), triple(&p.translation), wxyz(p));
+            let _ = writeln!(
+                out,
+                "{indent}<geom name=\"{name}\" type=\"box\" size=\"{}\" pos=\"{}\" quat=\"{}\"/>",
+                triple(&half_extents),
+                triple(&p.translation),
+                wxyz(p)
+            );
         }
         Shape::HalfSpace => {
             let _ = writeln!(out, "{indent}<geom name=\"{name}\" type=\"plane\" size=\"0 0 1\" pos=\"{}\" quat=\"{}\"/>", triple(&p.translation), wxyz(p));
@@ -49,7 +55,8 @@ fn geom(out: &mut String, indent: &str, g: &Geometry) {
 
 /// Triangle meshes inline in `<asset>` (vertex and face lists), one per mesh geometry.
 fn mesh_assets(out: &mut String, model: &MultiBody) {
-    let meshes: Vec<(&Geometry, &crate::collision::MeshShape)> = model.bodies().iter().flat_map(|b| &b.geometries).filter_map(|g| if let Shape::Mesh(m) = &g.shape { Some((g, m)) } else { None }).collect();
+    let meshes: Vec<(&Geometry, &crate::collision::MeshShape)> =
+        model.bodies().iter().flat_map(|b| &b.geometries).filter_map(|g| if let Shape::Mesh(m) = &g.shape { Some((g, m)) } else { None }).collect();
     if meshes.is_empty() {
         return;
     }
@@ -69,21 +76,39 @@ fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
     let _ = writeln!(out, "{indent}<body name=\"{}\" pos=\"{}\" quat=\"{}\">", xml_escape(&b.name), triple(&placement.translation), wxyz(placement));
     let inner = format!("{indent}  ");
     if let JointKind::Revolute { axis, lower, upper } = &b.joint.kind {
-        let (lower, upper) = if upper > lower { (*lower, *upper) } else {
+        let (lower, upper) = if upper > lower {
+            (*lower, *upper)
+        } else {
             let _ = writeln!(out, "{inner}<!-- zero-width range in the model; MuJoCo needs lower < upper -->");
             (lower - ZERO_RANGE_HALF_WIDTH, upper + ZERO_RANGE_HALF_WIDTH)
         };
-        let _ = writeln!(out, "{inner}<joint name=\"{}\" type=\"hinge\" axis=\"{}\" range=\"{lower} {upper}\" limited=\"true\"/>", xml_escape(&b.joint.name), triple(axis));
+        let _ = writeln!(
+            out,
+            "{inner}<joint name=\"{}\" type=\"hinge\" axis=\"{}\" range=\"{lower} {upper}\" limited=\"true\"/>",
+            xml_escape(&b.joint.name),
+            triple(axis)
+        );
     }
     let i = &b.inertia;
     let moving = matches!(b.joint.kind, JointKind::Revolute { .. });
     if i.mass > 0.0 || moving {
-        let (mass, m) = if i.mass > 0.0 { (i.mass, i.inertia) } else {
+        let (mass, m) = if i.mass > 0.0 {
+            (i.mass, i.inertia)
+        } else {
             let _ = writeln!(out, "{inner}<!-- massless in the model; negligible mass for MuJoCo -->");
             (MIN_MASS, nalgebra::Matrix3::identity() * MIN_INERTIA)
         };
-        let _ = writeln!(out, "{inner}<inertial pos=\"{}\" mass=\"{mass}\" fullinertia=\"{} {} {} {} {} {}\"/>",
-            triple(&i.com), m[(0, 0)], m[(1, 1)], m[(2, 2)], m[(0, 1)], m[(0, 2)], m[(1, 2)]);
+        let _ = writeln!(
+            out,
+            "{inner}<inertial pos=\"{}\" mass=\"{mass}\" fullinertia=\"{} {} {} {} {} {}\"/>",
+            triple(&i.com),
+            m[(0, 0)],
+            m[(1, 1)],
+            m[(2, 2)],
+            m[(0, 1)],
+            m[(0, 2)],
+            m[(1, 2)]
+        );
     }
     for g in &b.geometries {
         geom(out, &inner, g);
@@ -99,7 +124,11 @@ fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
 /// The model as an MJCF document, the root body welded to the world at the origin.
 pub fn to_mjcf(model: &MultiBody) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "<mujoco model=\"{}\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\" autolimits=\"true\"/>\n  <option gravity=\"0 0 -9.81\"/>", xml_escape(model.name()));
+    let _ = writeln!(
+        out,
+        "<mujoco model=\"{}\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\" autolimits=\"true\"/>\n  <option gravity=\"0 0 -9.81\"/>",
+        xml_escape(model.name())
+    );
     mesh_assets(&mut out, model);
     out.push_str("  <worldbody>\n");
     body(&mut out, model, 0, 2);

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 
 use super::{triple, xml_escape};
 use crate::multibody::{Geometry, JointKind, MultiBody, Shape};
-use crate::se3::{Pose, rotation_about_axis};
+use crate::se3::{rotation_about_axis, Pose};
 
 fn origin(pose: &Pose) -> String {
     format!("<origin xyz=\"{}\" rpy=\"{}\"/>", triple(&pose.translation), triple(&pose.rpy()))
@@ -20,8 +20,7 @@ fn z_onto_x() -> Pose {
 /// URDF has no capsule: a cylinder along the capsule axis and a sphere on each end.
 fn geometry_elements(out: &mut String, tag: &str, g: &Geometry) {
     let mut emit = |pose: Pose, shape: String| {
-        let _ = writeln!(out, "    <{tag} name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </{tag}>",
-            xml_escape(&g.name), origin(&pose));
+        let _ = writeln!(out, "    <{tag} name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </{tag}>", xml_escape(&g.name), origin(&pose));
     };
     match &g.shape {
         Shape::Box { half_extents } => emit(g.pose, format!("<box size=\"{}\"/>", triple(&(half_extents * 2.0)))),
@@ -31,7 +30,9 @@ fn geometry_elements(out: &mut String, tag: &str, g: &Geometry) {
         Shape::HalfSpace => {
             let _ = writeln!(out, "    <!-- {}: a half-space, which URDF cannot express -->", xml_escape(&g.name));
         }
-        Shape::Cylinder { radius, half_length } => emit(g.pose.compose(&z_onto_x()), format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)),
+        Shape::Cylinder { radius, half_length } => {
+            emit(g.pose.compose(&z_onto_x()), format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length))
+        }
         Shape::Capsule { radius, half_length } => {
             emit(g.pose.compose(&z_onto_x()), format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length));
             for end in [-*half_length, *half_length] {
@@ -61,9 +62,18 @@ pub fn to_urdf(model: &MultiBody) -> String {
     for body in model.bodies().iter().skip(1) {
         let parent = &model.bodies()[body.parent.expect("non-root bodies have parents")].name;
         let joint = &body.joint;
-        let kind = match joint.kind { JointKind::Revolute { .. } => "revolute", JointKind::Fixed => "fixed" };
-        let _ = writeln!(out, "  <joint name=\"{}\" type=\"{kind}\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    {}",
-            xml_escape(&joint.name), xml_escape(parent), xml_escape(&body.name), origin(&joint.placement));
+        let kind = match joint.kind {
+            JointKind::Revolute { .. } => "revolute",
+            JointKind::Fixed => "fixed",
+        };
+        let _ = writeln!(
+            out,
+            "  <joint name=\"{}\" type=\"{kind}\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    {}",
+            xml_escape(&joint.name),
+            xml_escape(parent),
+            xml_escape(&body.name),
+            origin(&joint.placement)
+        );
         if let JointKind::Revolute { axis, lower, upper } = &joint.kind {
             let _ = writeln!(out, "    <axis xyz=\"{}\"/>\n    <limit lower=\"{lower}\" upper=\"{upper}\" effort=\"100\" velocity=\"100\"/>", triple(axis));
         }

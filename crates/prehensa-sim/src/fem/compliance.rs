@@ -51,7 +51,13 @@ impl SurfaceCompliance {
 
     /// The compliance restricted to the given nodes (fixed ones are left out), for when only
     /// part of the surface can be touched.
-    pub fn compute_for(mesh: &TetMesh, material: &Material, formulation: Formulation, fixed: &[usize], nodes: &[usize]) -> Result<SurfaceCompliance, SolveError> {
+    pub fn compute_for(
+        mesh: &TetMesh,
+        material: &Material,
+        formulation: Formulation,
+        fixed: &[usize],
+        nodes: &[usize],
+    ) -> Result<SurfaceCompliance, SolveError> {
         let n = 3 * mesh.nodes().len();
         let mut prescribed = vec![false; n];
         for &v in fixed {
@@ -88,7 +94,13 @@ impl SurfaceCompliance {
     /// [`SurfaceCompliance::compute`] through a cache folder: read if a file for this key exists
     /// and is whole, computed and written otherwise. Returns the compliance and whether it came
     /// from the cache. A cache that cannot be written is not an error (the result is returned).
-    pub fn cached(mesh: &TetMesh, material: &Material, formulation: Formulation, fixed: &[usize], folder: &Path) -> Result<(SurfaceCompliance, bool), SolveError> {
+    pub fn cached(
+        mesh: &TetMesh,
+        material: &Material,
+        formulation: Formulation,
+        fixed: &[usize],
+        folder: &Path,
+    ) -> Result<(SurfaceCompliance, bool), SolveError> {
         let path = cache_path(folder, compliance_key(mesh, material, formulation, fixed));
         if let Some(c) = read_cache(&path) {
             return Ok((c, true));

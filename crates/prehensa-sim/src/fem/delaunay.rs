@@ -20,7 +20,8 @@ fn in_sphere(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>, d: &Vector3<f
     let det3 = |p: &Vector3<f64>, q: &Vector3<f64>, r: &Vector3<f64>| p.dot(&q.cross(r));
     // det [r_i, |r_i|²] expanded along the lifted column; it is negative inside for a positive
     // orientation with this row order.
-    let det = -rows[0].norm_squared() * det3(&rows[1], &rows[2], &rows[3]) + rows[1].norm_squared() * det3(&rows[0], &rows[2], &rows[3]) - rows[2].norm_squared() * det3(&rows[0], &rows[1], &rows[3])
+    let det = -rows[0].norm_squared() * det3(&rows[1], &rows[2], &rows[3]) + rows[1].norm_squared() * det3(&rows[0], &rows[2], &rows[3])
+        - rows[2].norm_squared() * det3(&rows[0], &rows[1], &rows[3])
         + rows[3].norm_squared() * det3(&rows[0], &rows[1], &rows[2]);
     -det
 }
@@ -42,7 +43,9 @@ pub fn delaunay(points: &[Vector3<f64>]) -> Result<Vec<[usize; 4]>, MeshError> {
     // that the in-sphere tests against its corners keep their precision.
     let far = 20.0 * size;
     let mut all: Vec<Vector3<f64>> = points.to_vec();
-    all.extend([Vector3::new(1.0, 1.0, 1.0), Vector3::new(1.0, -1.0, -1.0), Vector3::new(-1.0, 1.0, -1.0), Vector3::new(-1.0, -1.0, 1.0)].map(|d| centre + d * far));
+    all.extend(
+        [Vector3::new(1.0, 1.0, 1.0), Vector3::new(1.0, -1.0, -1.0), Vector3::new(-1.0, 1.0, -1.0), Vector3::new(-1.0, -1.0, 1.0)].map(|d| centre + d * far),
+    );
     let mut tets: Vec<[usize; 4]> = vec![[n, n + 1, n + 2, n + 3]];
     if orient(&all[n], &all[n + 1], &all[n + 2], &all[n + 3]) < 0.0 {
         tets[0].swap(2, 3);
@@ -163,7 +166,13 @@ impl TableIv5Mesh {
 
 /// Random points at least `spacing` apart inside a region (`inside` says whether a point is in
 /// it, `sample` draws a candidate); gives up on a point after many rejections.
-fn scatter(count: usize, spacing: f64, existing: &[Vector3<f64>], rng: &mut rand_chacha::ChaCha8Rng, sample: impl Fn(&mut rand_chacha::ChaCha8Rng) -> Vector3<f64>) -> Result<Vec<Vector3<f64>>, MeshError> {
+fn scatter(
+    count: usize,
+    spacing: f64,
+    existing: &[Vector3<f64>],
+    rng: &mut rand_chacha::ChaCha8Rng,
+    sample: impl Fn(&mut rand_chacha::ChaCha8Rng) -> Vector3<f64>,
+) -> Result<Vec<Vector3<f64>>, MeshError> {
     let mut out: Vec<Vector3<f64>> = Vec::with_capacity(count);
     let mut tries = 0usize;
     while out.len() < count {
@@ -225,7 +234,11 @@ impl TetMesh {
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let half = size * 0.5;
-        let corners: Vec<Vector3<f64>> = (0..8).map(|c: usize| Vector3::new(if c & 1 == 0 { -half[0] } else { half[0] }, if c & 2 == 0 { -half[1] } else { half[1] }, if c & 4 == 0 { 0.0 } else { size[2] })).collect();
+        let corners: Vec<Vector3<f64>> = (0..8)
+            .map(|c: usize| {
+                Vector3::new(if c & 1 == 0 { -half[0] } else { half[0] }, if c & 2 == 0 { -half[1] } else { half[1] }, if c & 4 == 0 { 0.0 } else { size[2] })
+            })
+            .collect();
         // The corners are four to a face and eight to a sphere: a jitter of a billionth puts
         // them in general position for the tetrahedralization, and they are put back after.
         let mut nodes: Vec<Vector3<f64>> = corners.iter().map(|c| c + Vector3::from_fn(|_, _| 1e-9 * size.amax() * rng.random_range(-1.0..1.0))).collect();
@@ -233,7 +246,11 @@ impl TetMesh {
         // Nodes kept a little inside the faces: four on one face plane would be degenerate.
         let margin = 0.05 * spacing.min(size.min() / 4.0);
         let placed = scatter(interior, 0.4 * spacing.min(size.min() / 2.0), &nodes, &mut rng, |rng| {
-            Vector3::new(rng.random_range(-half[0] + margin..half[0] - margin), rng.random_range(-half[1] + margin..half[1] - margin), rng.random_range(margin..size[2] - margin))
+            Vector3::new(
+                rng.random_range(-half[0] + margin..half[0] - margin),
+                rng.random_range(-half[1] + margin..half[1] - margin),
+                rng.random_range(margin..size[2] - margin),
+            )
         })?;
         nodes.extend(placed);
         let tets = delaunay(&nodes)?;
@@ -253,7 +270,8 @@ mod tests {
     #[test]
     fn delaunay_tetrahedra_fill_the_hull_and_are_empty() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let points: Vec<Vector3<f64>> = (0..120).map(|_| Vector3::new(rng.random_range(0.0..1.0), rng.random_range(0.0..2.0), rng.random_range(0.0..0.5))).collect();
+        let points: Vec<Vector3<f64>> =
+            (0..120).map(|_| Vector3::new(rng.random_range(0.0..1.0), rng.random_range(0.0..2.0), rng.random_range(0.0..0.5))).collect();
         let tets = delaunay(&points).unwrap();
         // The empty-sphere property, checked by brute force.
         for t in &tets {

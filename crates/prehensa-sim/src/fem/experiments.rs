@@ -5,10 +5,10 @@
 use nalgebra::Vector3;
 
 use super::elasticity::{Formulation, Material};
-use super::indentation::{indentation_curve, Indenter, IndentationPoint};
+use super::indentation::{indentation_curve, IndentationPoint, Indenter};
 use super::mesh::TetMesh;
-use super::FemError;
 use super::solve::SolveError;
+use super::FemError;
 
 /// The rigid indenter of [`indent`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,7 +28,13 @@ fn check_depths(depths: &[f64]) -> Result<(), FemError> {
 
 /// Presses a rigid plate or ball down (−z) onto the top of `mesh`, whose lowest nodes are held,
 /// to each depth past first touch.
-pub fn indent(mesh: &TetMesh, material: &Material, formulation: Formulation, indenter: IndenterShape, depths: &[f64]) -> Result<Vec<IndentationPoint>, FemError> {
+pub fn indent(
+    mesh: &TetMesh,
+    material: &Material,
+    formulation: Formulation,
+    indenter: IndenterShape,
+    depths: &[f64],
+) -> Result<Vec<IndentationPoint>, FemError> {
     check_depths(depths)?;
     let (zmin, zmax) = mesh.nodes().iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[2]), b.max(p[2])));
     let height = zmax - zmin;
@@ -100,7 +106,14 @@ impl BallMesh {
 
 /// The thesis's elastic sphere on a rigid plane (§IV.6.1, Fig. IV.109): the plane is pushed up
 /// into the sphere, whose top cap (above 0.7 R) is held, by each imposed displacement.
-pub fn sphere_on_plane(radius: f64, ball: BallMesh, material: &Material, formulation: Formulation, density: f64, depths: &[f64]) -> Result<SphereOnPlane, FemError> {
+pub fn sphere_on_plane(
+    radius: f64,
+    ball: BallMesh,
+    material: &Material,
+    formulation: Formulation,
+    density: f64,
+    depths: &[f64],
+) -> Result<SphereOnPlane, FemError> {
     check_depths(depths)?;
     let mesh = ball.build(radius)?;
     let fixed: Vec<usize> = (0..mesh.nodes().len()).filter(|&v| mesh.nodes()[v][2] > 0.7 * radius).collect();

@@ -10,11 +10,11 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::compliance::SurfaceCompliance;
-use crate::collision::sdf::{half_space, signed_distance};
-use crate::multibody::Shape;
 use super::elasticity::{Formulation, Material};
 use super::mesh::TetMesh;
 use super::solve::SolveError;
+use crate::collision::sdf::{half_space, signed_distance};
+use crate::multibody::Shape;
 
 /// A rigid indenter, with its outward normal pointing towards the body.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,13 +202,7 @@ pub fn indentation_curve(
                 in_contact[free[a]] = true;
             }
             let contact_area = faces.iter().map(|(f, area)| area * f.iter().filter(|&&v| in_contact[v]).count() as f64 / 3.0).sum();
-            IndentationPoint {
-                depth: d,
-                force: s.total_force.dot(push_direction),
-                contact_area,
-                contact_nodes: s.active.len(),
-                residual: s.residual,
-            }
+            IndentationPoint { depth: d, force: s.total_force.dot(push_direction), contact_area, contact_nodes: s.active.len(), residual: s.residual }
         })
         .collect())
 }

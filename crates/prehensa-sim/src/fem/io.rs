@@ -14,10 +14,7 @@ fn file_error(file: &str, what: impl Into<String>) -> MeshError {
 
 /// Whitespace-separated tokens with their line numbers, `#` comments removed.
 fn tokens(text: &str) -> Vec<(usize, &str)> {
-    text.lines()
-        .enumerate()
-        .flat_map(|(i, line)| line.split('#').next().unwrap_or("").split_whitespace().map(move |t| (i + 1, t)))
-        .collect()
+    text.lines().enumerate().flat_map(|(i, line)| line.split('#').next().unwrap_or("").split_whitespace().map(move |t| (i + 1, t))).collect()
 }
 
 struct Cursor<'a> {

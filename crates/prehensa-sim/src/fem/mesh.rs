@@ -215,9 +215,8 @@ impl TetMesh {
         if n.iter().product::<usize>() > 2_000_000 {
             return Err(MeshError::Parameter(format!("box: {n:?} cells is more than 2 million")));
         }
-        let (nodes, tets) = structured(n, false, |i, j, k| {
-            Vector3::new(size[0] * (i / n[0] as f64 - 0.5), size[1] * (j / n[1] as f64 - 0.5), size[2] * k / n[2] as f64)
-        });
+        let (nodes, tets) =
+            structured(n, false, |i, j, k| Vector3::new(size[0] * (i / n[0] as f64 - 0.5), size[1] * (j / n[1] as f64 - 0.5), size[2] * k / n[2] as f64));
         TetMesh::new(nodes, tets)
     }
 
@@ -248,7 +247,10 @@ impl TetMesh {
     /// An ellipsoid of semi-axes `semi_axes` centred at the origin, `resolution` cells across.
     pub fn ellipsoid(semi_axes: Vector3<f64>, resolution: usize) -> Result<TetMesh, MeshError> {
         if !(semi_axes.iter().all(|a| *a > 0.0) && (2..=200).contains(&resolution)) {
-            return Err(MeshError::Parameter(format!("ellipsoid: semi-axes {:?} must be positive and resolution {resolution} within 2…200", semi_axes.as_slice())));
+            return Err(MeshError::Parameter(format!(
+                "ellipsoid: semi-axes {:?} must be positive and resolution {resolution} within 2…200",
+                semi_axes.as_slice()
+            )));
         }
         // An even count keeps the mirrored split conforming across the symmetry planes.
         let n = resolution + resolution % 2;
@@ -381,7 +383,11 @@ impl TetMesh {
                 .map(|(opp, f)| {
                     let n = (p[f[1]] - p[f[0]]).cross(&(p[f[2]] - p[f[0]]));
                     // Point the normal away from the opposite vertex.
-                    if n.dot(&(p[opp] - p[f[0]])) > 0.0 { -n } else { n }
+                    if n.dot(&(p[opp] - p[f[0]])) > 0.0 {
+                        -n
+                    } else {
+                        n
+                    }
                 })
                 .collect();
             for a in 0..4 {

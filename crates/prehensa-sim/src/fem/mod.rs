@@ -34,7 +34,13 @@ pub enum FemError {
 }
 
 /// Static displacements (one per node) under nodal `forces`, the `fixed` nodes held at zero.
-pub fn solve_static(mesh: &TetMesh, material: &Material, formulation: Formulation, fixed: &[usize], forces: &[Vector3<f64>]) -> Result<Vec<Vector3<f64>>, FemError> {
+pub fn solve_static(
+    mesh: &TetMesh,
+    material: &Material,
+    formulation: Formulation,
+    fixed: &[usize],
+    forces: &[Vector3<f64>],
+) -> Result<Vec<Vector3<f64>>, FemError> {
     let n = mesh.nodes().len();
     if forces.len() != n {
         return Err(SolveError::Input(format!("forces: expected one per node ({n}), got {}", forces.len())).into());

@@ -30,7 +30,9 @@ impl TetMesh {
     /// `inner` and `outer`; `resolution` cells through the thickness, the skin divided to match.
     pub fn capsule_shell(inner: f64, outer: f64, length: f64, resolution: usize) -> Result<TetMesh, MeshError> {
         if !(inner > 0.0 && outer > inner && length >= 0.0 && outer.is_finite() && length.is_finite() && (1..=20).contains(&resolution)) {
-            return Err(MeshError::Parameter(format!("capsule shell: need 0 < inner ({inner}) < outer ({outer}), length {length} ≥ 0, resolution {resolution} in 1…20")));
+            return Err(MeshError::Parameter(format!(
+                "capsule shell: need 0 < inner ({inner}) < outer ({outer}), length {length} ≥ 0, resolution {resolution} in 1…20"
+            )));
         }
         let thickness = outer - inner;
         let h = thickness / resolution as f64;

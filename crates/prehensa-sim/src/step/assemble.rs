@@ -94,7 +94,15 @@ pub(crate) struct AssemblyWork {
 
 impl AssemblyWork {
     pub fn new(model: &Model) -> AssemblyWork {
-        AssemblyWork { maps: Vec::new(), live_maps: 0, blocks: Vec::new(), live_blocks: 0, ends: Vec::new(), to_contact: Vec::new(), max_nv: model.articulations.iter().map(|a| a.nv()).max().unwrap_or(0) }
+        AssemblyWork {
+            maps: Vec::new(),
+            live_maps: 0,
+            blocks: Vec::new(),
+            live_blocks: 0,
+            ends: Vec::new(),
+            to_contact: Vec::new(),
+            max_nv: model.articulations.iter().map(|a| a.nv()).max().unwrap_or(0),
+        }
     }
 
     /// The blocks in use.
@@ -113,7 +121,8 @@ fn grow<T>(pool: &mut Vec<T>, needed: usize, make: impl Fn() -> T) {
 }
 
 fn new_block(max_nv: usize) -> ContactBlock {
-    let part = || ContactPart { articulation: 0, touched: Vec::with_capacity(max_nv), jacobian: Vec::with_capacity(max_nv), response: Vec::with_capacity(3 * max_nv) };
+    let part =
+        || ContactPart { articulation: 0, touched: Vec::with_capacity(max_nv), jacobian: Vec::with_capacity(max_nv), response: Vec::with_capacity(3 * max_nv) };
     ContactBlock { parts: [part(), part()], couplings: Vec::with_capacity(8), ..Default::default() }
 }
 
@@ -295,7 +304,12 @@ fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], 
     let h = model.options.timestep;
     let AssemblyWork { ends, to_contact, blocks, .. } = aw;
     ends.clear();
-    ends.extend(contacts.iter().enumerate().flat_map(|(i, c)| c.pad_ends().filter_map(move |(p, k, sign)| model.pads[p].free_index[k].map(|free| (p, free, i, sign as i8)))));
+    ends.extend(
+        contacts
+            .iter()
+            .enumerate()
+            .flat_map(|(i, c)| c.pad_ends().filter_map(move |(p, k, sign)| model.pads[p].free_index[k].map(|free| (p, free, i, sign as i8)))),
+    );
     ends.sort_unstable();
     for group in ends.chunk_by(|x, y| x.0 == y.0) {
         let pm = &model.pads[group[0].0];

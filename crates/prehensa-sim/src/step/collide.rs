@@ -203,7 +203,11 @@ fn detect(model: &Model, options: &ContactOptions, pads: &[PadState], poses: &Po
         let friction = model.friction.get(&model.geometry(ga).material, &model.geometry(gb).material);
         for c in rigid.iter() {
             out.push(ContactPoint {
-                key: ContactKey::Rigid { a: (sa.articulation as u32, sa.geometry as u32), b: (sb.articulation as u32, sb.geometry as u32), features: c.features },
+                key: ContactKey::Rigid {
+                    a: (sa.articulation as u32, sa.geometry as u32),
+                    b: (sb.articulation as u32, sb.geometry as u32),
+                    features: c.features,
+                },
                 a: (sa.articulation, sa.body),
                 b: (sb.articulation, sb.body),
                 pad: None,
@@ -259,7 +263,16 @@ fn detect(model: &Model, options: &ContactOptions, pads: &[PadState], poses: &Po
 /// (grid cull, then the exact search), and the other pad's current deformation at the nearest
 /// skin vertex is added to the gap.
 #[allow(clippy::too_many_arguments)]
-fn pad_on_pad(model: &Model, margin: f64, pads: &[PadState], poses: &Poses, pad_boxes: &[Aabb], pairs: &[(usize, usize)], near: &mut Vec<usize>, out: &mut Vec<ContactPoint>) {
+fn pad_on_pad(
+    model: &Model,
+    margin: f64,
+    pads: &[PadState],
+    poses: &Poses,
+    pad_boxes: &[Aabb],
+    pairs: &[(usize, usize)],
+    near: &mut Vec<usize>,
+    out: &mut Vec<ContactPoint>,
+) {
     // Deep enough to still find a node that has already sunk into the other pad.
     let depth = margin.max(0.0) + MESH_DEPTH;
     for &(x, y) in pairs {
@@ -276,29 +289,40 @@ fn pad_on_pad(model: &Model, margin: f64, pads: &[PadState], poses: &Poses, pad_
         // A node fixed to its bone is bone, not pad: bone against bone across a joint is the
         // joint's business, so only free nodes are tested.
         let free = |k: usize| pa.free_index[k].is_some();
-        surface.near_skin(&box_b.inflated(margin), &pose_b, &pb.skin, &pb.skin_grid, margin + depth, depth, free, near, |k, gap_rest, point, normal, triangle| {
-            // The other pad's deformation at the skin vertex nearest the contact point.
-            let tri = pb.skin.triangles()[triangle];
-            let kb = *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
-            let moved = pads[b].displacement[kb];
-            let gap = gap_rest - normal.dot(&moved);
-            if gap > margin {
-                return;
-            }
-            let normal_w = pose_b.rotation * normal;
-            out.push(ContactPoint {
-                key: ContactKey::PadPad { pad: a as u32, node: pa.surface_nodes[k] as u32, other: b as u32, triangle: triangle as u32 },
-                a: (pa.articulation, pa.body),
-                b: (pb.articulation, pb.body),
-                pad: Some((a, k)),
-                other_pad: Some((b, kb)),
-                point_a: surface.positions[k],
-                point_b: pose_b.transform_point(&(point + moved)),
-                normal: normal_w,
-                tangents: tangents(&normal_w),
-                gap,
-                friction: model.friction.get(&pa.material, &pb.material),
-            });
-        });
+        surface.near_skin(
+            &box_b.inflated(margin),
+            &pose_b,
+            &pb.skin,
+            &pb.skin_grid,
+            margin + depth,
+            depth,
+            free,
+            near,
+            |k, gap_rest, point, normal, triangle| {
+                // The other pad's deformation at the skin vertex nearest the contact point.
+                let tri = pb.skin.triangles()[triangle];
+                let kb =
+                    *tri.iter().min_by(|x, y| (pb.rest[**x] - point).norm_squared().total_cmp(&(pb.rest[**y] - point).norm_squared())).expect("three vertices");
+                let moved = pads[b].displacement[kb];
+                let gap = gap_rest - normal.dot(&moved);
+                if gap > margin {
+                    return;
+                }
+                let normal_w = pose_b.rotation * normal;
+                out.push(ContactPoint {
+                    key: ContactKey::PadPad { pad: a as u32, node: pa.surface_nodes[k] as u32, other: b as u32, triangle: triangle as u32 },
+                    a: (pa.articulation, pa.body),
+                    b: (pb.articulation, pb.body),
+                    pad: Some((a, k)),
+                    other_pad: Some((b, kb)),
+                    point_a: surface.positions[k],
+                    point_b: pose_b.transform_point(&(point + moved)),
+                    normal: normal_w,
+                    tangents: tangents(&normal_w),
+                    gap,
+                    friction: model.friction.get(&pa.material, &pb.material),
+                });
+            },
+        );
     }
 }

@@ -168,7 +168,13 @@ impl Slip {
                 // Outside the admissible set (normal impulse not positive): halve instead.
                 let m = 0.5 * (a + b);
                 let (gm, _) = self.misalignment(m)?;
-                if (gm < 0.0) == (ga < 0.0) { a = m; ga = gm; } else { b = m; gb = gm; }
+                if (gm < 0.0) == (ga < 0.0) {
+                    a = m;
+                    ga = gm;
+                } else {
+                    b = m;
+                    gb = gm;
+                }
                 continue;
             };
             if gm == 0.0 || (b - a).abs() < 1e-14 {

@@ -111,7 +111,13 @@ pub fn check_inputs(model: &Model, inputs: &Inputs) -> Result<(), InputError> {
     for (art, a) in model.articulations.iter().zip(inputs.actuation) {
         let nv = art.nv();
         if a.force.len() != nv || a.stiffness.shape() != (nv, nv) || a.damping.shape() != (nv, nv) {
-            return Err(InputError::Size { articulation: art.name.clone(), nv, force: a.force.len(), stiffness: a.stiffness.shape(), damping: a.damping.shape() });
+            return Err(InputError::Size {
+                articulation: art.name.clone(),
+                nv,
+                force: a.force.len(),
+                stiffness: a.stiffness.shape(),
+                damping: a.damping.shape(),
+            });
         }
     }
     Ok(())

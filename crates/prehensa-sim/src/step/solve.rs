@@ -79,7 +79,16 @@ pub(crate) fn warm_start(blocks: &mut [ContactBlock], impulse: &[Vector3<f64>], 
 
 /// Solves contacts and rows together from the current impulses; velocities in `systems` end
 /// constrained.
-pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], max_sweeps: usize, tolerance: f64, proximal: f64) -> SolverReport {
+pub(crate) fn solve(
+    blocks: &mut [ContactBlock],
+    impulse: &mut [Vector3<f64>],
+    status: &mut [ContactStatus],
+    rows: &mut [Row],
+    systems: &mut [VelocitySystem],
+    max_sweeps: usize,
+    tolerance: f64,
+    proximal: f64,
+) -> SolverReport {
     let mut report = SolverReport::default();
     for sweep in 0..max_sweeps {
         report.sweeps += 1;
@@ -97,7 +106,14 @@ pub(crate) fn solve(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], s
 }
 
 /// One Gauss–Seidel sweep: every contact's local problem, then every row.
-pub(crate) fn sweep_once(blocks: &mut [ContactBlock], impulse: &mut [Vector3<f64>], status: &mut [ContactStatus], rows: &mut [Row], systems: &mut [VelocitySystem], proximal: f64) {
+pub(crate) fn sweep_once(
+    blocks: &mut [ContactBlock],
+    impulse: &mut [Vector3<f64>],
+    status: &mut [ContactStatus],
+    rows: &mut [Row],
+    systems: &mut [VelocitySystem],
+    proximal: f64,
+) {
     for i in 0..blocks.len() {
         let u = contact_velocity(&blocks[i], &impulse[i], systems);
         // Proximal local problem: the law between P and u(P) + ρ (P − P_previous), i.e. the block

@@ -35,7 +35,13 @@ impl VelocitySystem {
         let mut parents: Vec<Option<usize>> = (0..nb).map(|k| k.checked_sub(1)).collect();
         let root = if art.base == Base::Free { Some(nb - 1) } else { None };
         parents.extend(art.body.dof_parents().iter().map(|p| p.map(|p| nb + p).or(root)));
-        VelocitySystem { factor: TreeFactor::new(&parents), velocity: DVector::zeros(nv), matrix: DMatrix::zeros(nv, nv), bias: DVector::zeros(nv), dynamics: DynamicsScratch::default() }
+        VelocitySystem {
+            factor: TreeFactor::new(&parents),
+            velocity: DVector::zeros(nv),
+            matrix: DMatrix::zeros(nv, nv),
+            bias: DVector::zeros(nv),
+            dynamics: DynamicsScratch::default(),
+        }
     }
 }
 
