@@ -216,7 +216,8 @@ def grasp_rigid(hand: prehensa.Hand, steps: int) -> dict:
         r = sim.step()
         engine.append(sum(t for _, t in r.stages))
         drift_p = max(drift_p, float(np.linalg.norm(in_palm_p() - start)))
-        pen_p = max([pen_p] + [-c[4] for c in r.contacts if c[5] > 0])
+        c = r.contacts
+        pen_p = max([pen_p, *(-c["gap"][c["force"] > 0])])
 
     p_times = timed(step_prehensa, steps, 0)
     lifted_p = sim.body_state("cylinder")["pose"][2, 3] > g["centre"][2] + 0.025

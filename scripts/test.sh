@@ -6,6 +6,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+echo "== Format and lints"
+cargo fmt --all --check
+cargo clippy --release --workspace --all-targets -- -D warnings
+
 echo "== Rust tests"
 cargo test --workspace --release
 # The CLI now, while the test build's artifacts are fresh (the Python build below uses other flags).
@@ -21,3 +25,6 @@ fi
 
 echo "== Python tests"
 PREHENSA_BIN="$PWD/target/release/prehensa" .venv/bin/python -m pytest python/tests -q "$@"
+
+echo "== The package installed as a researcher would (README): a fresh virtualenv, one pip command"
+bash scripts/check-pip-install.sh

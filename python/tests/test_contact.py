@@ -108,10 +108,10 @@ def test_report_gathers_forces_per_pad_and_finger() -> None:
     scene.add_body("ball", shape="sphere", radius=0.01, mass=0.05, pose=ball)
     sim = prehensa.Simulation(scene)
     report = sim.step(300)
-    pads = {name: (n, t, c, s) for name, n, t, c, s in report.pad_forces}
-    fingers = {name: (n, t, c, s) for name, n, t, c, s in report.finger_forces}
-    assert set(fingers) <= {f"hand/{f}" for f in ("thumb", "index", "middle", "ring", "little", "palm")}
-    total_pads = sum(v[0] for v in pads.values())
-    total_fingers = sum(v[0] for v in fingers.values())
+    assert report.pad_forces.dtype.names == ("name", "normal", "tangential", "contacts", "slipping")
+    fingers = set(report.finger_forces["name"])
+    assert fingers <= {f"hand/{f}" for f in ("thumb", "index", "middle", "ring", "little", "palm")}
+    total_pads = report.pad_forces["normal"].sum()
+    total_fingers = report.finger_forces["normal"].sum()
     assert total_pads == pytest.approx(total_fingers)
     assert total_pads > 0.0, report.finger_forces

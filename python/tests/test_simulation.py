@@ -161,8 +161,10 @@ def test_device_driven_tool_presses_on_the_hand():
     sim.set_device_pose("tool", target)
     report = sim.step(1500)
     assert report.fallbacks == []
-    pressing = [c for c in report.contacts if c[1] == "tool/tool"]
-    assert pressing and sum(c[5] for c in pressing) > 10.0
+    assert report.contacts.dtype.names == ("body_a", "body_b", "point", "normal", "gap", "force", "friction", "status")
+    assert set(report.contacts["status"]) <= {"open", "stick", "slip"}
+    pressing = report.contacts[report.contacts["body_b"] == "tool/tool"]
+    assert len(pressing) and pressing["force"].sum() > 10.0
     wrench, saturated = sim.device_wrench("tool")
     assert np.linalg.norm(wrench[:3]) <= 35.0 + 1e-9
     assert np.all(np.abs(sim.body_state("tool")["twist"]) < 1e-2)

@@ -132,6 +132,8 @@ pub enum AnthropometryError {
 }
 
 /// Standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9).
+// The coefficients as Acklam published them, digit for digit.
+#[allow(clippy::excessive_precision)]
 fn normal_quantile(p: f64) -> f64 {
     const A: [f64; 6] = [-3.969683028665376e1, 2.209460984245205e2, -2.759285104469687e2, 1.383577518672690e2, -3.066479806614716e1, 2.506628277459239];
     const B: [f64; 5] = [-5.447609879822406e1, 1.615858368580409e2, -1.556989798598866e2, 6.680131188771972e1, -1.328068155288572e1];
@@ -250,9 +252,8 @@ mod tests {
                 assert!((spec.hand_length() - hl).abs() < 1e-12, "wrist-to-middle-tip equals hand length");
                 assert!((spec.palm.width / hl - 0.44).abs() < 1e-12);
                 for finger in Finger::ALL {
-                    for s in 0..3 {
-                        let ratio = spec.finger(finger).segments[s].length / hl;
-                        assert!((ratio - SEGMENT_RATIOS[finger.index()][s]).abs() < 1e-12);
+                    for (segment, expected) in spec.finger(finger).segments.iter().zip(SEGMENT_RATIOS[finger.index()]) {
+                        assert!((segment.length / hl - expected).abs() < 1e-12);
                     }
                 }
             }

@@ -168,10 +168,10 @@ pub fn mass_matrix_into(model: &MultiBody, base: Base, q: &[f64], scratch: &mut 
         composite[p] += add;
     }
     h.fill(0.0);
-    for i in 1..n {
+    for (i, body_composite) in composite.iter().enumerate().skip(1) {
         let Some((di, si)) = motion_subspace(model, i) else { continue };
         let row = nb + di;
-        let mut f = composite[i] * si;
+        let mut f = body_composite * si;
         h[(row, row)] = si.dot(&f);
         let mut j = i;
         while let Some(p) = model.bodies()[j].parent {

@@ -244,13 +244,16 @@ impl Model {
             }
         }
         let c = &options.contact;
-        if !(c.margin >= 0.0 && c.margin.is_finite())
-            || !(0.0..=1.0).contains(&c.penetration_correction)
-            || c.max_sweeps == 0
-            || !(c.tolerance > 0.0)
-            || !(c.reduction_cell > 0.0)
-            || !(c.proximal >= 0.0 && c.proximal.is_finite())
-        {
+        // Written as what is accepted, so that a NaN anywhere is refused.
+        let acceptable = c.margin >= 0.0
+            && c.margin.is_finite()
+            && (0.0..=1.0).contains(&c.penetration_correction)
+            && c.max_sweeps > 0
+            && c.tolerance > 0.0
+            && c.reduction_cell > 0.0
+            && c.proximal >= 0.0
+            && c.proximal.is_finite();
+        if !acceptable {
             return Err(ModelError::Contact(format!(
                 "expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}"
             )));

@@ -112,7 +112,7 @@ fn sweep_and_prune_matches_brute_force() {
             Aabb { min: c - h, max: c + h }
         })
         .collect();
-    let allowed = |a: usize, b: usize| (a + b) % 7 != 0;
+    let allowed = |a: usize, b: usize| !(a + b).is_multiple_of(7);
     let (mut scratch, mut pairs) = (Default::default(), Vec::new());
     sweep_and_prune(&boxes, 0.01, allowed, &mut scratch, &mut pairs);
     let mut brute = Vec::new();

@@ -193,11 +193,11 @@ impl Pinch {
                 object.force.fixed_rows_mut::<3>(0).copy_from(&up);
             }
             actuation.push(object);
-            for k in 0..2 {
+            for (k, finger) in fingers.iter().enumerate() {
                 let st = &state.articulations[1 + k];
                 let mut a = Actuation::zero(6);
                 let twist = Vector6::from_fn(|i, _| st.v[i]);
-                add_base_coupling(&spring, &st.base_pose, &twist, &fingers[k], &Vector6::zeros(), &mut a);
+                add_base_coupling(&spring, &st.base_pose, &twist, finger, &Vector6::zeros(), &mut a);
                 // Grip force towards the cylinder (palmar, −z of the link), and the finger's weight.
                 let ramp = (n as f64 * self.timestep / (0.5 * settle)).min(1.0);
                 let weight = st.base_pose.rotation.transpose() * Vector3::new(0.0, 0.0, finger_mass * g);

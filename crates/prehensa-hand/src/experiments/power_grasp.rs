@@ -78,7 +78,7 @@ const THUMB_OPEN_DEG: [f64; 4] = [0.0, -25.0, 10.0, 0.0];
 
 /// The hand open, thumb extended, radians.
 fn open_posture(hand: &Hand) -> Vec<f64> {
-    let mut q = vec![0.0; 20];
+    let mut q = [0.0; 20];
     for (i, d) in THUMB_OPEN_DEG.iter().enumerate() {
         q[i] = d.to_radians();
     }

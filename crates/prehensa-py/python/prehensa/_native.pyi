@@ -143,9 +143,12 @@ class StepReport:
     solver_residual: float
     solver_converged: bool
     fallbacks: list[tuple[str, str]]
-    contacts: list[tuple[str, str, list[float], list[float], float, float, list[float], str]]
-    pad_forces: list[tuple[str, float, float, int, int]]
-    finger_forces: list[tuple[str, float, float, int, int]]
+    contacts: np.ndarray
+    """Structured: body_a, body_b, point (3,), normal (3,), gap, force, friction (2,), status."""
+    pad_forces: np.ndarray
+    """Structured: name, normal, tangential, contacts, slipping."""
+    finger_forces: np.ndarray
+    """Structured: name, normal, tangential, contacts, slipping."""
 
 class Simulation:
     """A running simulation of a scene."""

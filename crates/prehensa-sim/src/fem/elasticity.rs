@@ -200,9 +200,9 @@ fn add_nodal_volumetric(mesh: &TetMesh, kappa: f64, k: &mut SparseBuilder) {
         for &a in &nodes {
             nodal_volume[a] += v / 4.0;
             // θ_e = Σ_b ∇N_b · u_b, weighted by V_e / 4 into node a.
-            for (b, &nb) in nodes.iter().enumerate() {
-                for i in 0..3 {
-                    *rows[a].entry(3 * nb + i).or_insert(0.0) += v / 4.0 * g[b][i];
+            for (&nb, gradient) in nodes.iter().zip(&g) {
+                for (i, gi) in gradient.iter().enumerate() {
+                    *rows[a].entry(3 * nb + i).or_insert(0.0) += v / 4.0 * gi;
                 }
             }
         }

@@ -175,6 +175,7 @@ fn facing_faces(mesh: &TetMesh, indenter: &Indenter) -> Vec<([usize; 3], f64)> {
 /// Pushes `indenter_at_touch` (placed so that it just touches the body) along the unit
 /// `push_direction` into the body by each of `depths`, the `fixed` nodes held; `candidates` are
 /// the surface nodes that may touch. Returns the force–depth–area curve.
+#[allow(clippy::too_many_arguments)]
 pub fn indentation_curve(
     mesh: &TetMesh,
     material: &Material,

@@ -439,7 +439,7 @@ mod tests {
             assert!(q.min_dihedral_deg > 25.0 && q.min_radius_ratio > 0.5, "{name}: {q:?}");
         }
         let tube = TetMesh::cylindrical_shell(0.005, 0.009, 0.03, 2.0 * std::f64::consts::PI, 2).unwrap();
-        assert!(tube.boundary_faces().len() > 0);
+        assert!(!tube.boundary_faces().is_empty());
     }
 
     #[test]

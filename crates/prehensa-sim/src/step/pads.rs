@@ -51,7 +51,7 @@ pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
     let warm = &mut work.warm_next;
     warm.clear();
     warm.extend(contacts.iter().zip(impulses).map(|(c, p)| (c.key, *p)));
-    warm.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+    warm.sort_unstable_by_key(|x| x.0);
     warm.dedup_by(|x, y| x.0 == y.0);
     std::mem::swap(warm_start, warm);
     report.contacts.extend(contacts.iter().zip(impulses).zip(&work.status).map(|((c, p), s)| c.reported(model, p / h, *s)));

@@ -10,7 +10,7 @@ use super::coulomb::{residual, solve_local, ContactStatus};
 use super::joint_limits;
 use super::report::{SolverReport, StepReport};
 use super::workspace::VelocitySystem;
-use crate::world::{Model, State};
+use crate::world::{ContactOptions, Model, State};
 
 /// The solve stage: contacts and joint limits together. Limits join when the velocities would
 /// cross them; impulses on one row move the others, so crossed limits are looked for again
@@ -23,7 +23,7 @@ pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
     let blocks = &mut work.assembly.blocks[..work.assembly.live_blocks];
     for _round in 0..4 {
         let rows = &mut work.rows[..work.live_rows];
-        let r = solve(blocks, &mut work.impulse, &mut work.status, rows, &mut work.systems, options.max_sweeps, options.tolerance, options.proximal);
+        let r = solve(blocks, &mut work.impulse, &mut work.status, rows, &mut work.systems, options);
         report.solver = SolverReport { sweeps: report.solver.sweeps + r.sweeps, ..r };
         if !joint_limits::add_crossed(model, articulations, &work.systems, &mut work.rows, &mut work.live_rows) {
             break;
@@ -85,10 +85,9 @@ pub(crate) fn solve(
     status: &mut [ContactStatus],
     rows: &mut [Row],
     systems: &mut [VelocitySystem],
-    max_sweeps: usize,
-    tolerance: f64,
-    proximal: f64,
+    options: &ContactOptions,
 ) -> SolverReport {
+    let ContactOptions { max_sweeps, tolerance, proximal, .. } = *options;
     let mut report = SolverReport::default();
     for sweep in 0..max_sweeps {
         report.sweeps += 1;
