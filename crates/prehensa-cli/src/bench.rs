@@ -41,7 +41,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut stepped: Vec<SceneBench> = Vec::new();
     for scene in &args.scenes {
         match scene.as_str() {
-            name if SCENES.contains(&name) => stepped.extend(run_scene(name, &hand, args.steps).map_err(anyhow::Error::msg)?),
+            name if SCENES.contains(&name) => stepped.extend(run_scene(name, &hand, args.steps)?),
             "tracking" => {
                 for timestep in [1e-3, 3e-3] {
                     for (k, b, label) in [(1.0, 1.0, "Table III.4"), (100.0, 100.0, "gains ×100"), (100.0, 10.0, "stiffness ×100, ξ = 1")] {
@@ -226,8 +226,7 @@ fn median_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
         last = Some(f());
         times.push(t.elapsed().as_secs_f64());
     }
-    times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], last.expect("runs ≥ 1"))
+    (prehensa_sim::stats::median(&mut times), last.expect("runs ≥ 1"))
 }
 
 /// Assembly, a static solve, the condensed compliance and one application of it, on balls of

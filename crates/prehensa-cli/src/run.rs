@@ -17,6 +17,7 @@ use prehensa_hand::gains::{analyse, design_gains, Scheme};
 use prehensa_hand::tracking::track_fast_motion;
 use prehensa_hand::{Hand, Sex, Side};
 use prehensa_sim::export::{to_mjcf, to_urdf};
+use prehensa_sim::stats::median;
 
 use crate::hand_args::HandArgs;
 
@@ -31,11 +32,6 @@ pub struct RunArgs {
     /// Samples of the scripted glove motion (1 s of motion).
     #[arg(long, default_value_t = 1000)]
     samples: usize,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Runs the job and prints the report.
@@ -124,7 +120,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         let _ = writeln!(report, "    {:<7} {:>7.1} {:>7.1} {:>7.1}", f.name(), t[0], t[1], t[2]);
     }
     let _ = writeln!(report, "  fingertip IK tracking: worst error {worst:.2e} m over {n} samples");
-    let _ = writeln!(report, "  median time: forward kinematics {:.2} µs, IK (5 fingers) {:.2} µs", median(fk_times) * 1e6, median(ik_times) * 1e6);
+    let _ = writeln!(report, "  median time: forward kinematics {:.2} µs, IK (5 fingers) {:.2} µs", median(&mut fk_times) * 1e6, median(&mut ik_times) * 1e6);
 
     // The dynamic hand: tracked through the implicit couplings on a fast recorded-style motion.
     let _ = writeln!(report, "\nTracked hand (6D palm spring + joint PD, Table III.4 gains, 1 ms step, 1.5 s of 2 m/s / 720°/s motion):");

@@ -8,6 +8,7 @@ pub mod build;
 pub mod controllers;
 pub mod couplings;
 pub mod experiments;
+pub mod friction;
 pub mod gains;
 pub mod grasp_forces;
 pub mod hand;

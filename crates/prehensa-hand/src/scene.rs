@@ -146,7 +146,7 @@ impl Default for Scene {
             hands: Vec::new(),
             bodies: Vec::new(),
             fixed: Vec::new(),
-            friction: FrictionTable::standard(),
+            friction: crate::friction::with_skin(),
             max_speed: 1e4,
         }
     }

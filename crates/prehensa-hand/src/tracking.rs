@@ -69,7 +69,6 @@ pub fn track_fast_motion(hand: &Hand, timestep: f64, gain_scale: f64, damping_sc
         mo = mo.max(eo);
         speed = speed.max(st.v.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
     }
-    times.sort_by(f64::total_cmp);
     let n = steps as f64;
     Ok(TrackingStats {
         timestep,
@@ -82,6 +81,6 @@ pub fn track_fast_motion(hand: &Hand, timestep: f64, gain_scale: f64, damping_sc
         rms_joint: (sj / n).sqrt(),
         max_speed: speed,
         fallbacks,
-        median_step_s: times[times.len() / 2],
+        median_step_s: prehensa_sim::stats::median(&mut times),
     })
 }

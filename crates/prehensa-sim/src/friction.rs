@@ -1,11 +1,8 @@
 //! Friction coefficients per pair of surface materials: a static coefficient that decides
 //! sticking and a dynamic one that sets the force while sliding (stick–slip, thesis annex A.2).
 //!
-//! Skin values are in-vivo finger-pad measurements: Seo et al. 2009 (Ergonomics 52(5):609–616,
-//! middle finger pad sliding on aluminium: mean 0.6, rubber: 0.9) and Buchholz, Frederick &
-//! Armstrong 1988 (Ergonomics 31(3):317–325, palmar skin on aluminium 0.38 ± 0.13). Steel is
-//! taken as aluminium (both smooth dry metal). Metal pairs are dry handbook values. See
-//! `docs/contact.md`.
+//! The bundled table holds the engine's dry material pairs (metals and rubber, handbook values);
+//! the skin rows belong to the hand (`prehensa_hand::friction`). See `docs/contact.md`.
 
 /// The coefficients of one material pair.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -55,23 +52,18 @@ impl FrictionTable {
         Self { entries: Vec::new(), fallback }
     }
 
-    /// The bundled table (sources in the module docs).
+    /// The bundled table of dry material pairs (sources in the module docs).
     pub fn standard() -> Self {
         let mut t = Self::uniform(FrictionCoefficients { static_mu: 0.5, dynamic_mu: 0.4 });
-        let rows: [(&str, &str, f64, f64); 8] = [
-            ("skin", "aluminium", 0.6, 0.5),
-            ("skin", "steel", 0.6, 0.5),
-            ("skin", "rubber", 0.9, 0.8),
-            ("skin", "skin", 0.6, 0.5),
-            ("rubber", "steel", 0.8, 0.7),
-            ("rubber", "rubber", 1.0, 0.9),
-            ("steel", "steel", 0.74, 0.57),
-            ("aluminium", "steel", 0.61, 0.47),
-        ];
-        for (a, b, s, d) in rows {
-            t.set(a, b, FrictionCoefficients { static_mu: s, dynamic_mu: d }).expect("bundled values are valid");
-        }
+        t.set_rows(&[("rubber", "steel", 0.8, 0.7), ("rubber", "rubber", 1.0, 0.9), ("steel", "steel", 0.74, 0.57), ("aluminium", "steel", 0.61, 0.47)]);
         t
+    }
+
+    /// Adds bundled rows `(a, b, static, dynamic)`; they must be valid.
+    pub fn set_rows(&mut self, rows: &[(&str, &str, f64, f64)]) {
+        for &(a, b, s, d) in rows {
+            self.set(a, b, FrictionCoefficients { static_mu: s, dynamic_mu: d }).expect("bundled values are valid");
+        }
     }
 
     /// Sets the coefficients of a pair (either order), refusing negative, non-finite or
@@ -111,8 +103,8 @@ mod tests {
     #[test]
     fn symmetric_lookup_and_fallback() {
         let t = FrictionTable::standard();
-        assert_eq!(t.get("steel", "skin"), t.get("skin", "steel"));
-        assert_eq!(t.get("skin", "steel").static_mu, 0.6);
+        assert_eq!(t.get("steel", "rubber"), t.get("rubber", "steel"));
+        assert_eq!(t.get("rubber", "steel").static_mu, 0.8);
         assert_eq!(t.get("wood", "glass"), t.fallback);
     }
 

@@ -3,6 +3,7 @@
 //! model exports.
 
 pub mod alloc_count;
+pub mod benchmarks;
 pub mod collision;
 pub mod config;
 pub mod coupling;
@@ -16,6 +17,7 @@ pub mod kinematics;
 pub mod multibody;
 pub mod se3;
 pub mod spatial;
+pub mod stats;
 pub mod step;
 pub mod tree_factor;
 pub mod world;

@@ -263,7 +263,6 @@ impl PowerGrasp {
         }
         let z_after = sim.body_state("cylinder")?.0.translation[2];
         let drop = z_before - z_after;
-        times.sort_by(f64::total_cmp);
         let grip_force = forces.iter().sum::<f64>() / forces.len().max(1) as f64;
         let force_jitter = forces.iter().copied().fold(f64::NEG_INFINITY, f64::max) - forces.iter().copied().fold(f64::INFINITY, f64::min);
         Ok(PowerGraspResult {
@@ -274,7 +273,7 @@ impl PowerGrasp {
             drop,
             dropped: drop > 0.5 * LIFT,
             unconverged_steps,
-            median_step_s: times.get(times.len() / 2).copied().unwrap_or(0.0),
+            median_step_s: prehensa_sim::stats::median(&mut times),
             force_jitter: if forces.is_empty() { 0.0 } else { force_jitter },
             grip_force,
         })
