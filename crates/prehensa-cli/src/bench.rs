@@ -279,7 +279,7 @@ fn hand_pads_bench() -> Result<Vec<FemBench>> {
     let warm: Vec<_> = pads.iter().map(|p| p.compliance(&cache)).collect::<Result<_, _>>()?;
     let warm_s = t.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&cache);
-    anyhow::ensure!(warm.iter().all(|(_, hit)| *hit) && cold.iter().all(|(_, hit)| !*hit), "cache did not behave");
+    anyhow::ensure!(warm.iter().all(|(_, o)| o.is_hit()) && cold.iter().all(|(_, o)| !o.is_hit()), "cache did not behave");
     let mut apply_s = 0.0;
     for (c, _) in &warm {
         let load = nalgebra::DVector::from_element(c.matrix.ncols(), 1e-3);

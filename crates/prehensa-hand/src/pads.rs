@@ -158,7 +158,11 @@ pub fn pad_models(hand: &Hand, articulation: usize, prefix: &str, cache: &std::p
     let surface = hand.spec().pads.material.surface();
     let mut out = Vec::new();
     for pad in hand.pads()? {
-        let (compliance, _) = pad.compliance(cache)?;
+        let (compliance, outcome) = pad.compliance(cache)?;
+        if let prehensa_sim::fem::CacheOutcome::Rebuilt { path, problem } = outcome {
+            // Not an error (the compliance is right), but the user should know the cache was bad.
+            eprintln!("prehensa: pad '{}': cache file {} was {problem}; rebuilt", pad.name, path.display());
+        }
         let body = hand.multibody().body_index(&pad.link).expect("pads sit on the hand's links");
         let mut model = prehensa_sim::world::PadModel::new(&format!("{prefix}/{}", pad.name), articulation, body, surface, &pad.mesh, &compliance);
         model.damping_time = PAD_DAMPING_TIME;
@@ -170,8 +174,8 @@ pub fn pad_models(hand: &Hand, articulation: usize, prefix: &str, cache: &std::p
 impl Pad {
     /// The condensed compliance of the pad's free surface, through the cache folder `cache`
     /// (computed on the first call for this mesh and material, read back afterwards); also says
-    /// whether it came from the cache.
-    pub fn compliance(&self, cache: &std::path::Path) -> Result<(prehensa_sim::fem::SurfaceCompliance, bool), FemError> {
+    /// where it came from.
+    pub fn compliance(&self, cache: &std::path::Path) -> Result<(prehensa_sim::fem::SurfaceCompliance, prehensa_sim::fem::CacheOutcome), FemError> {
         Ok(prehensa_sim::fem::SurfaceCompliance::cached(&self.mesh, &self.material, self.formulation, &self.fixed, cache)?)
     }
 }

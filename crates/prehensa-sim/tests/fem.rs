@@ -2,9 +2,10 @@
 //! bad inputs refused.
 
 use nalgebra::{Matrix3, Vector3};
+use prehensa_sim::fem::compliance::compliance_key;
 use prehensa_sim::fem::elasticity::{assemble_stiffness, element_strain_stress};
 use prehensa_sim::fem::io::{read_gmsh4, read_medit, write_medit};
-use prehensa_sim::fem::{solve_static, Formulation, Material, ReducedSystem, SurfaceCompliance, TetMesh};
+use prehensa_sim::fem::{solve_static, CacheOutcome, CacheProblem, Formulation, Material, ReducedSystem, SurfaceCompliance, TetMesh};
 use rand::{Rng, SeedableRng};
 
 #[test]
@@ -89,14 +90,38 @@ fn compliance_cache_returns_the_same_matrix() {
     let material = Material::new(2e5, 0.3).unwrap();
     let dir = std::env::temp_dir().join(format!("prehensa-cache-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let (a, hit_a) = SurfaceCompliance::cached(&mesh, &material, Formulation::P1, &fixed, &dir).unwrap();
-    let (b, hit_b) = SurfaceCompliance::cached(&mesh, &material, Formulation::P1, &fixed, &dir).unwrap();
-    assert!(!hit_a && hit_b);
+    let cached = |material: &Material| SurfaceCompliance::cached(&mesh, material, Formulation::P1, &fixed, &dir).unwrap();
+    let (a, first) = cached(&material);
+    let (b, second) = cached(&material);
+    assert_eq!((first, second), (CacheOutcome::Computed, CacheOutcome::Hit));
     assert_eq!(a, b);
     // Another material is another key.
     let other = Material::new(2e5, 0.31).unwrap();
-    let (_, hit_c) = SurfaceCompliance::cached(&mesh, &other, Formulation::P1, &fixed, &dir).unwrap();
-    assert!(!hit_c);
+    assert_eq!(cached(&other).1, CacheOutcome::Computed);
+    let path = dir.join(format!("compliance-{:016x}.bin", compliance_key(&mesh, &material, Formulation::P1, &fixed)));
+    let good = std::fs::read(&path).unwrap();
+    // Each bad file is refused, named, rebuilt from scratch — never served — and the rebuilt
+    // file is served again.
+    let mut flipped = good.clone();
+    flipped[good.len() / 2] ^= 0x10;
+    let mut old_version = good.clone();
+    old_version[8] = old_version[8].wrapping_sub(1);
+    let other_key = std::fs::read(dir.join(format!("compliance-{:016x}.bin", compliance_key(&mesh, &other, Formulation::P1, &fixed)))).unwrap();
+    for (bad, problem) in [
+        (good[..good.len() - 100].to_vec(), CacheProblem::Truncated),
+        (good[..10].to_vec(), CacheProblem::Truncated),
+        (flipped, CacheProblem::Corrupt),
+        (old_version, CacheProblem::Stale),
+        (other_key, CacheProblem::Stale),
+        (b"not a cache file at all, but long enough to have a header".to_vec(), CacheProblem::Stale),
+    ] {
+        std::fs::write(&path, &bad).unwrap();
+        let (c, outcome) = cached(&material);
+        assert_eq!(outcome, CacheOutcome::Rebuilt { path: path.clone(), problem }, "{problem}");
+        assert_eq!(c, a, "{problem}: the rebuilt compliance is the computed one");
+        assert_eq!(std::fs::read(&path).unwrap(), good, "{problem}: the file is rewritten whole");
+        assert_eq!(cached(&material).1, CacheOutcome::Hit);
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

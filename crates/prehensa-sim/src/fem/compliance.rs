@@ -29,9 +29,17 @@ fn fnv1a(bytes: impl IntoIterator<Item = u8>, mut hash: u64) -> u64 {
     hash
 }
 
-/// Key of a compliance: mesh, material, formulation and fixed nodes.
+/// Version of the cache file format and of the algorithm behind its contents: part of every key
+/// and every file, so a file written by another version is never read as this one's. Bump it
+/// whenever the compliance computation or the layout changes.
+pub const CACHE_VERSION: u32 = 2;
+
+/// FNV-1a's offset basis.
+const FNV_BASIS: u64 = 0xcbf29ce484222325;
+
+/// Key of a compliance: the cache version, mesh, material, formulation and fixed nodes.
 pub fn compliance_key(mesh: &TetMesh, material: &Material, formulation: Formulation, fixed: &[usize]) -> u64 {
-    let mut h = 0xcbf29ce484222325;
+    let mut h = fnv1a(CACHE_VERSION.to_le_bytes(), FNV_BASIS);
     for p in mesh.nodes() {
         h = fnv1a(p.iter().flat_map(|x| x.to_le_bytes()), h);
     }
@@ -91,35 +99,88 @@ impl SurfaceCompliance {
         Ok(SurfaceCompliance { nodes, matrix })
     }
 
-    /// [`SurfaceCompliance::compute`] through a cache folder: read if a file for this key exists
-    /// and is whole, computed and written otherwise. Returns the compliance and whether it came
-    /// from the cache. A cache that cannot be written is not an error (the result is returned).
+    /// [`SurfaceCompliance::compute`] through a cache folder: read if a whole, valid file for
+    /// this key exists; computed and written otherwise. Returns the compliance and where it came
+    /// from — a file that was stale, truncated or corrupt is never served: it is rebuilt, and the
+    /// outcome says which and why. A cache that cannot be written is not an error (the result is
+    /// returned).
     pub fn cached(
         mesh: &TetMesh,
         material: &Material,
         formulation: Formulation,
         fixed: &[usize],
         folder: &Path,
-    ) -> Result<(SurfaceCompliance, bool), SolveError> {
-        let path = cache_path(folder, compliance_key(mesh, material, formulation, fixed));
-        if let Some(c) = read_cache(&path) {
-            return Ok((c, true));
-        }
+    ) -> Result<(SurfaceCompliance, CacheOutcome), SolveError> {
+        let key = compliance_key(mesh, material, formulation, fixed);
+        let path = cache_path(folder, key);
+        let problem = match read_cache(&path, key) {
+            Ok(c) => return Ok((c, CacheOutcome::Hit)),
+            Err(CacheProblem::Missing) => None,
+            Err(problem) => Some(problem),
+        };
         let c = SurfaceCompliance::compute(mesh, material, formulation, fixed)?;
-        let _ = std::fs::create_dir_all(folder).and_then(|_| write_cache(&path, &c));
-        Ok((c, false))
+        let _ = std::fs::create_dir_all(folder).and_then(|_| write_cache(&path, key, &c));
+        Ok((c, problem.map_or(CacheOutcome::Computed, |problem| CacheOutcome::Rebuilt { path, problem })))
     }
 }
 
-const MAGIC: &[u8; 8] = b"PHCOMP01";
+/// Where a cached compliance came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CacheOutcome {
+    /// Read from a valid cache file.
+    Hit,
+    /// No file yet: computed (and written).
+    Computed,
+    /// The file could not be served: computed afresh and written over it.
+    Rebuilt {
+        /// The file.
+        path: PathBuf,
+        /// Why it was refused.
+        problem: CacheProblem,
+    },
+}
+
+impl CacheOutcome {
+    /// Whether the compliance came from the cache.
+    pub fn is_hit(&self) -> bool {
+        *self == CacheOutcome::Hit
+    }
+}
+
+/// Why a cache file was not served.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CacheProblem {
+    /// There is none.
+    #[error("no cache file")]
+    Missing,
+    /// Written by another format or algorithm version, or for another key.
+    #[error("stale (another cache version or another mesh and material)")]
+    Stale,
+    /// Shorter or longer than its header says.
+    #[error("truncated (its length does not match its header)")]
+    Truncated,
+    /// Its checksum does not match its contents.
+    #[error("corrupt (checksum mismatch)")]
+    Corrupt,
+    /// It could not be read.
+    #[error("unreadable")]
+    Unreadable,
+}
+
+/// File layout: magic (8 bytes) · version u32 · key u64 · m u64 · m node indices u64 · the
+/// 3m × 3m matrix f64 column-major · FNV-1a checksum u64 of every byte before it; little-endian.
+const MAGIC: &[u8; 8] = b"PHCOMPLI";
+const HEADER: usize = 8 + 4 + 8 + 8;
 
 fn cache_path(folder: &Path, key: u64) -> PathBuf {
     folder.join(format!("compliance-{key:016x}.bin"))
 }
 
-fn write_cache(path: &Path, c: &SurfaceCompliance) -> std::io::Result<()> {
-    let mut bytes = Vec::with_capacity(16 + 8 * c.nodes.len() + 8 * c.matrix.len());
+fn write_cache(path: &Path, key: u64, c: &SurfaceCompliance) -> std::io::Result<()> {
+    let mut bytes = Vec::with_capacity(HEADER + 8 * c.nodes.len() + 8 * c.matrix.len() + 8);
     bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(&CACHE_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&key.to_le_bytes());
     bytes.extend_from_slice(&(c.nodes.len() as u64).to_le_bytes());
     for v in &c.nodes {
         bytes.extend_from_slice(&(*v as u64).to_le_bytes());
@@ -127,25 +188,41 @@ fn write_cache(path: &Path, c: &SurfaceCompliance) -> std::io::Result<()> {
     for x in c.matrix.iter() {
         bytes.extend_from_slice(&x.to_le_bytes());
     }
+    let checksum = fnv1a(bytes.iter().copied(), FNV_BASIS);
+    bytes.extend_from_slice(&checksum.to_le_bytes());
     // Write then rename, so a reader never sees half a file.
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, bytes)?;
     std::fs::rename(tmp, path)
 }
 
-fn read_cache(path: &Path) -> Option<SurfaceCompliance> {
-    let bytes = std::fs::read(path).ok()?;
-    let word = |i: usize| -> Option<u64> { Some(u64::from_le_bytes(bytes.get(i..i + 8)?.try_into().ok()?)) };
-    if bytes.get(..8)? != MAGIC {
-        return None;
+fn read_cache(path: &Path, key: u64) -> Result<SurfaceCompliance, CacheProblem> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(CacheProblem::Missing),
+        Err(_) => return Err(CacheProblem::Unreadable),
+    };
+    let word =
+        |i: usize| -> Result<u64, CacheProblem> { Ok(u64::from_le_bytes(bytes.get(i..i + 8).ok_or(CacheProblem::Truncated)?.try_into().expect("8 bytes"))) };
+    if bytes.len() < HEADER {
+        return Err(if bytes.starts_with(&MAGIC[..bytes.len().min(8)]) { CacheProblem::Truncated } else { CacheProblem::Stale });
     }
-    let m = word(8)? as usize;
-    let dofs = 3 * m;
-    if bytes.len() != 16 + 8 * m + 8 * dofs * dofs {
-        return None;
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if &bytes[..8] != MAGIC || version != CACHE_VERSION || word(12)? != key {
+        return Err(CacheProblem::Stale);
     }
-    let nodes = (0..m).map(|i| word(16 + 8 * i).map(|v| v as usize)).collect::<Option<Vec<_>>>()?;
-    let base = 16 + 8 * m;
-    let values: Vec<f64> = (0..dofs * dofs).map(|i| f64::from_le_bytes(bytes[base + 8 * i..base + 8 * i + 8].try_into().unwrap())).collect();
-    Some(SurfaceCompliance { nodes, matrix: DMatrix::from_vec(dofs, dofs, values) })
+    let m = word(20)? as usize;
+    let dofs = m.checked_mul(3).ok_or(CacheProblem::Corrupt)?;
+    let expected = dofs.checked_mul(dofs).and_then(|d| d.checked_mul(8)).and_then(|d| d.checked_add(HEADER + 8 * m + 8)).ok_or(CacheProblem::Corrupt)?;
+    if bytes.len() != expected {
+        return Err(CacheProblem::Truncated);
+    }
+    let (payload, tail) = bytes.split_at(bytes.len() - 8);
+    if fnv1a(payload.iter().copied(), FNV_BASIS) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
+        return Err(CacheProblem::Corrupt);
+    }
+    let nodes = (0..m).map(|i| word(HEADER + 8 * i).map(|v| v as usize)).collect::<Result<Vec<_>, _>>()?;
+    let base = HEADER + 8 * m;
+    let values: Vec<f64> = payload[base..].chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
+    Ok(SurfaceCompliance { nodes, matrix: DMatrix::from_vec(dofs, dofs, values) })
 }

@@ -14,7 +14,7 @@ pub mod solve;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-pub use compliance::SurfaceCompliance;
+pub use compliance::{CacheOutcome, CacheProblem, SurfaceCompliance};
 pub use elasticity::{Formulation, Material, MaterialError};
 pub use mesh::{MeshError, MeshQuality, TetMesh};
 pub use solve::{ReducedSystem, SolveError};
