@@ -63,9 +63,9 @@ def test_incline_refuses_bad_input() -> None:
 def test_pinch_threshold() -> None:
     mass, threshold = 0.1, 0.4
     grip = mass * G / (2 * threshold)
-    slipped = experiments.pinch(0.9 * threshold, grip, mass, duration=1.0)
-    held = experiments.pinch(1.1 * threshold, grip, mass, duration=1.0)
-    assert slipped["threshold_mu"] == pytest.approx(threshold)
+    # The closed form says μ* = m g / (2 F): the simulation must put the threshold within ±2.5 %.
+    slipped = experiments.pinch(0.975 * threshold, grip, mass, duration=1.0)
+    held = experiments.pinch(1.025 * threshold, grip, mass, duration=1.0)
     assert not slipped["held"] and slipped["slip"] > 0.05
     assert held["held"] and held["slip"] < 5e-3 and held["final_speed"] < 1e-3
     assert held["unconverged_steps"] == 0
@@ -73,17 +73,32 @@ def test_pinch_threshold() -> None:
 
 
 def test_step_report_carries_friction_and_solver_outcome() -> None:
+    # A cube at rest on a plane tilted by θ < atan μ: its contacts carry, in closed form, the
+    # weight's normal part m g cos θ as normal force and its slope part m g sin θ as friction.
+    theta, mass = math.radians(15), 0.5
+    tilt = np.eye(4)
+    tilt[:3, :3] = [[math.cos(theta), 0, math.sin(theta)], [0, 1, 0], [-math.sin(theta), 0, math.cos(theta)]]
     scene = prehensa.Scene()
-    scene.add_body("cube", shape="box", size=(0.05, 0.05, 0.05), mass=0.5, pose=np.eye(4))
+    scene.add_fixed("slope", shape="plane", pose=tilt, material="steel")
+    cube = tilt.copy()
+    cube[:3, 3] = tilt[:3, :3] @ [0.0, 0.0, 0.025]
+    scene.add_body("cube", shape="box", size=(0.05, 0.05, 0.05), mass=mass, pose=cube, material="steel")
     sim = prehensa.Simulation(scene)
-    report = sim.step(10)
-    assert report.solver_converged and report.solver_residual >= 0.0 and report.solver_sweeps >= 1
+    report = sim.step(200)
+    c = report.contacts
+    assert len(c) == 4 and set(c["status"]) == {"stick"}
+    assert report.solver_converged and report.solver_sweeps >= 1 and 0.0 <= report.solver_residual <= 1e-6
+    weight = mass * G
+    assert c["force"].sum() == pytest.approx(weight * math.cos(theta), rel=1e-6)
+    assert np.linalg.norm(c["friction"].sum(axis=0)) == pytest.approx(weight * math.sin(theta), rel=1e-6)
 
 
 def test_power_grasp_holds_and_releases() -> None:
     r = experiments.power_grasp(mass=0.3, duration=1.0)
     assert r["held"] and r["dropped"]
-    assert r["drift"] < 1e-3 and r["max_penetration"] < 5e-4
+    # Measured over this 1 s hold: drift 3.5e-7 m, penetration 1.1e-9 m (docs/contact.md); the
+    # bounds leave a 15× margin on the drift and allow 0.1 µm of penetration.
+    assert r["drift"] < 5e-6 and r["max_penetration"] < 1e-7
     assert r["mean_contacts"] > 20 and r["unconverged_steps"] == 0
     print(f"\npower grasp 1 s: drift {r['drift']:.2e} m, penetration {r['max_penetration']:.2e} m, "
           f"{r['mean_contacts']:.0f} contacts, grip {r['grip_force']:.1f} N, median step {r['median_step_s'] * 1e6:.0f} µs")

@@ -49,7 +49,10 @@ def test_hand_pads_and_pad_compression():
     u = mesh.solve_static(pulp["young"], pulp["poisson"], fixed, f, pulp["formulation"])
     np.testing.assert_allclose(C @ f[nodes].ravel(), u[nodes].ravel(), atol=1e-10 * np.abs(u).max())
     r = prehensa.experiments.pad_compression(hand, "index", "distal", [1e-3, 2.5e-3])
-    assert 0.1 < r["force"][1] < 5.0 and r["force"][1] > r["force"][0]
+    # SPEC's < 5 N at 2.5 mm, and the measured 0.84 N at 1 mm and 4.34 N at 2.5 mm (docs/pads.md)
+    # within 5 %.
+    assert r["force"][1] < 5.0
+    np.testing.assert_allclose(r["force"], [0.84, 4.34], rtol=0.05)
     with pytest.raises(ValueError, match="finger"):
         prehensa.experiments.pad_compression(hand, "toe", "distal", [1e-3])
 

@@ -136,12 +136,26 @@ def test_cli_export(prehensa_bin, tmp_path, fmt):
                     "--format", fmt, "--out", str(out)], check=True)
     hand = prehensa.Hand.from_anthropometry("left", sex="female", percentile=5)
     q = random_configurations(hand, 1, seed=2)[0]
+    ours = hand.forward_kinematics(q)
     if fmt == "urdf":
+        # The CLI's file is the hand the API builds: every link where Pinocchio puts it.
         model = pin.buildModelFromUrdf(str(out))
-        assert model.nq == 20
+        data = model.createData()
+        q_pin = np.zeros(model.nq)
+        for name, value in zip(hand.joint_names, q):
+            q_pin[model.joints[model.getJointId(name)].idx_q] = value
+        pin.framesForwardKinematics(model, data, q_pin)
+        for link, pose in ours.items():
+            np.testing.assert_allclose(data.oMf[model.getFrameId(link, pin.BODY)].homogeneous, pose, atol=1e-9, err_msg=link)
     elif fmt == "mjcf":
         m = mujoco.MjModel.from_xml_path(str(out))
-        assert m.nq == 20
+        d = mujoco.MjData(m)
+        d.qpos[[m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]] = q
+        mujoco.mj_kinematics(m, d)
+        for link, pose in ours.items():
+            b = m.body(link).id
+            np.testing.assert_allclose(d.xpos[b], pose[:3, 3], atol=1e-9, err_msg=link)
+            np.testing.assert_allclose(d.xmat[b].reshape(3, 3), pose[:3, :3], atol=1e-9, err_msg=link)
     else:
         again = prehensa.Hand.load(out, side="left")
         np.testing.assert_allclose(again.fingertip_positions(q), hand.fingertip_positions(q), atol=1e-12)

@@ -21,7 +21,6 @@ def load():
 def test_hand_free_tracks_in_both_engines() -> None:
     vs = load()
     r = vs.hand_free(prehensa.Hand.default("right"), 100, 200)
-    assert r["prehensa_median_s"] > 0 and r["mujoco_median_s"] > 0
     assert r["prehensa_max_joint_error_rad"] < 0.1 and r["mujoco_max_joint_error_rad"] < 0.1
 
 

@@ -43,7 +43,10 @@ fn human_fingertip_gives_less_than_5_n_at_2_5_mm_and_rubber_is_stiffer() {
     let human = pad_compression(&hand, Finger::Index, "distal", &depths, 0.0).unwrap();
     let f = human.last().unwrap().force;
     println!("human index pulp: {:?}", human.iter().map(|p| (p.depth * 1e3, p.force, p.contact_area * 1e6)).collect::<Vec<_>>());
-    assert!(f > 0.1 && f < 5.0, "human pulp at 2.5 mm: {f} N (SPEC: < 5 N)");
+    // SPEC's bound (< 5 N at 2.5 mm, from the pulp compressions the thesis cites), and the value
+    // measured on the default mesh (4.34 N, docs/pads.md) within 5 %: a change of the pad model
+    // that moves it shows here.
+    assert!(f < 5.0 && (f - 4.34).abs() < 0.05 * 4.34, "human pulp at 2.5 mm: {f} N (SPEC: < 5 N; measured 4.34 N)");
     assert!(human.windows(2).all(|w| w[1].force > w[0].force && w[1].contact_area >= w[0].contact_area));
     let mut spec = hand.spec().clone();
     spec.pads.material = PadMaterial::Rubber;

@@ -12,7 +12,6 @@ fn check(mass: f64, threshold: f64, cases: &[(f64, bool)]) {
             "m {mass} kg, F {grip_force:.3} N, mu {mu}: held {} slip {:.3e} m, speed {:.3e} m/s, contacts {:.1}, unconverged {}",
             r.held, r.slip, r.final_speed, r.mean_contacts, r.unconverged_steps
         );
-        assert!((r.threshold_mu - threshold).abs() < 1e-12);
         assert_eq!(r.held, expect_held, "mu = {mu}");
         if expect_held {
             assert!(r.slip < 5e-3, "held with {} m of slip", r.slip);

@@ -11,8 +11,11 @@ fn the_padded_hand_holds_a_cylinder_and_drops_it_when_it_opens() {
     let r = PowerGrasp::default().run(&hand).unwrap();
     eprintln!("{r:?}");
     assert!(r.held, "{r:?}");
-    assert!(r.drift < 1e-3, "drift {} m", r.drift);
-    assert!(r.max_penetration < 5e-4, "penetration {} m", r.max_penetration);
+    // Measured over the 10 s hold: drift 1.1e-6 m, penetration 1.1e-9 m (docs/contact.md). The
+    // bounds leave a 9× margin on the drift and allow 0.1 µm of penetration — far inside the
+    // issue's 1 mm and 0.5 mm.
+    assert!(r.drift < 1e-5, "drift {} m", r.drift);
+    assert!(r.max_penetration < 1e-7, "penetration {} m", r.max_penetration);
     assert!(r.dropped, "{r:?}");
     assert_eq!(r.unconverged_steps, 0);
     assert!(r.force_jitter < 1e-3 * r.grip_force, "grip force {} N varies by {} N", r.grip_force, r.force_jitter);
