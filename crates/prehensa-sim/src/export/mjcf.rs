@@ -69,25 +69,63 @@ fn mesh_assets(out: &mut String, model: &MultiBody) {
     out.push_str("  </asset>\n");
 }
 
-fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
+/// A massless moving body with no geometry and one moving child (a hand's MCP connector: two
+/// coincident joints): MuJoCo would need a placeholder mass on it, which changes the mass matrix,
+/// so the export folds it into its child — one MuJoCo body with both joints, applied in order.
+fn connector_child(model: &MultiBody, index: usize) -> Option<usize> {
     let b = &model.bodies()[index];
+    let moving = |k: usize| matches!(model.bodies()[k].joint.kind, JointKind::Revolute { .. });
+    if b.inertia.mass > 0.0 || !moving(index) || !b.geometries.is_empty() {
+        return None;
+    }
+    let mut children = model.bodies().iter().enumerate().filter(|(_, c)| c.parent == Some(index)).map(|(k, _)| k);
+    match (children.next(), children.next()) {
+        (Some(child), None) if moving(child) => Some(child),
+        _ => None,
+    }
+}
+
+fn joint(out: &mut String, indent: &str, j: &crate::multibody::Joint, pos: &nalgebra::Vector3<f64>, axis_in_body: &nalgebra::Vector3<f64>) {
+    let JointKind::Revolute { lower, upper, .. } = j.kind else { return };
+    let (lower, upper) = if upper > lower {
+        (lower, upper)
+    } else {
+        let _ = writeln!(out, "{indent}<!-- zero-width range in the model; MuJoCo needs lower < upper -->");
+        (lower - ZERO_RANGE_HALF_WIDTH, upper + ZERO_RANGE_HALF_WIDTH)
+    };
+    let _ = writeln!(
+        out,
+        "{indent}<joint name=\"{}\" type=\"hinge\" pos=\"{}\" axis=\"{}\" range=\"{lower} {upper}\" limited=\"true\"/>",
+        xml_escape(&j.name),
+        triple(pos),
+        triple(axis_in_body)
+    );
+}
+
+fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
     let indent = "  ".repeat(depth);
-    let placement = &b.joint.placement;
-    let _ = writeln!(out, "{indent}<body name=\"{}\" pos=\"{}\" quat=\"{}\">", xml_escape(&b.name), triple(&placement.translation), wxyz(placement));
     let inner = format!("{indent}  ");
-    if let JointKind::Revolute { axis, lower, upper } = &b.joint.kind {
-        let (lower, upper) = if upper > lower {
-            (*lower, *upper)
-        } else {
-            let _ = writeln!(out, "{inner}<!-- zero-width range in the model; MuJoCo needs lower < upper -->");
-            (lower - ZERO_RANGE_HALF_WIDTH, upper + ZERO_RANGE_HALF_WIDTH)
-        };
-        let _ = writeln!(
-            out,
-            "{inner}<joint name=\"{}\" type=\"hinge\" axis=\"{}\" range=\"{lower} {upper}\" limited=\"true\"/>",
-            xml_escape(&b.joint.name),
-            triple(axis)
-        );
+    let connector = connector_child(model, index).map(|child| (index, child));
+    // The MuJoCo body is the child's when a connector is folded into it.
+    let index = connector.map_or(index, |(_, child)| child);
+    let b = &model.bodies()[index];
+    let placement = match connector {
+        Some((c, _)) => model.bodies()[c].joint.placement.compose(&b.joint.placement),
+        None => b.joint.placement,
+    };
+    let _ = writeln!(out, "{indent}<body name=\"{}\" pos=\"{}\" quat=\"{}\">", xml_escape(&b.name), triple(&placement.translation), wxyz(&placement));
+    if let Some((c, _)) = connector {
+        // The connector's joint sits at its own origin: in this body's frame, at −Rᵀ t of the
+        // child's placement, its axis turned by Rᵀ.
+        let cj = &model.bodies()[c].joint;
+        let _ = writeln!(out, "{inner}<!-- the massless connector '{}' folded into this body: its joint comes first -->", xml_escape(&model.bodies()[c].name));
+        if let JointKind::Revolute { axis, .. } = &cj.kind {
+            let rt = b.joint.placement.rotation.transpose();
+            joint(out, &inner, cj, &(-(rt * b.joint.placement.translation)), &(rt * axis));
+        }
+    }
+    if let JointKind::Revolute { axis, .. } = &b.joint.kind {
+        joint(out, &inner, &b.joint, &nalgebra::Vector3::zeros(), axis);
     }
     let i = &b.inertia;
     let moving = matches!(b.joint.kind, JointKind::Revolute { .. });
@@ -121,6 +159,23 @@ fn body(out: &mut String, model: &MultiBody, index: usize, depth: usize) {
     let _ = writeln!(out, "{indent}</body>");
 }
 
+/// `<contact><exclude>` for every pair of the tree's bodies that carry shapes: Prehensa never
+/// tests an articulation's own shapes against each other unless its self-collision is on (off by
+/// default), where MuJoCo would test every pair but a parent and its child.
+fn self_exclusions(out: &mut String, model: &MultiBody) {
+    let shaped: Vec<&str> = model.bodies().iter().filter(|b| !b.geometries.is_empty()).map(|b| b.name.as_str()).collect();
+    if shaped.len() < 2 {
+        return;
+    }
+    out.push_str("  <contact>\n    <!-- the articulation's own shapes never collide (Prehensa's default: no self-collision) -->\n");
+    for (k, a) in shaped.iter().enumerate() {
+        for b in &shaped[k + 1..] {
+            let _ = writeln!(out, "    <exclude body1=\"{}\" body2=\"{}\"/>", xml_escape(a), xml_escape(b));
+        }
+    }
+    out.push_str("  </contact>\n");
+}
+
 /// The model as an MJCF document, the root body welded to the world at the origin.
 pub fn to_mjcf(model: &MultiBody) -> String {
     let mut out = String::new();
@@ -132,6 +187,8 @@ pub fn to_mjcf(model: &MultiBody) -> String {
     mesh_assets(&mut out, model);
     out.push_str("  <worldbody>\n");
     body(&mut out, model, 0, 2);
-    out.push_str("  </worldbody>\n</mujoco>\n");
+    out.push_str("  </worldbody>\n");
+    self_exclusions(&mut out, model);
+    out.push_str("</mujoco>\n");
     out
 }
