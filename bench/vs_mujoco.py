@@ -13,11 +13,26 @@ Both engines step at 1 ms with the same bodies, inertias, capsules, friction (sk
 gains: Prehensa's designed joint PD (Table III.4 rule) becomes MuJoCo ``position`` actuators with
 the same ``kp`` and ``kv`` and the same 5 % joint damping; Prehensa's palm 6D spring (ω0 = ωe/20,
 ξ = 1) becomes a weld equality to a mocap body with ``solref = (1/ω0, 1)``, MuJoCo's critically
-damped constraint at the same natural frequency. Timing is the wall time of one Python-level step
-(setting targets and stepping), median over the timed steps, for each engine in turn; Prehensa's
-engine-only time (the StepReport's stages) is reported too.
+damped constraint at the same natural frequency. The exported MJCF excludes the hand's own shape
+pairs, as Prehensa never tests them (no self-collision).
 
-Usage: python bench/vs_mujoco.py [--steps N] [--json]
+Two timings per engine:
+
+- engine-only: N steps in one call with the targets of every step given as arrays — Prehensa's
+  ``Simulation.run`` (the Rust step loop) and MuJoCo's ``rollout`` (its C loop, controls and mocap
+  per step) — the call's wall time divided by N; same N, same warm-up, runs alternating between
+  the engines, median over the repeats. MuJoCo runs twice: with its defaults (Newton, 100
+  iterations, tolerance 1e-8) and with a budget like ours (PGS — projected Gauss–Seidel, the
+  method closest to our block Gauss–Seidel — 200 iterations, tolerance 1e-6; MuJoCo's tolerance
+  is on the relative cost improvement, ours on the contact law's residual in m/s).
+- Python-level: one step per Python call with its targets, median over the timed steps.
+
+Behaviour is measured on the Python-level runs (tracking error, grip, drift, penetration on the
+object's pairs only). When the two engines' behaviour differs beyond ``BEHAVIOUR_BOUNDS`` the
+script prints no ratio for that scene: a speed ratio between engines doing different things
+means nothing.
+
+Usage: python bench/vs_mujoco.py [--steps N] [--repeats R] [--json]
 """
 
 from __future__ import annotations
@@ -30,11 +45,20 @@ import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 import prehensa
 
 H = 1e-3
 MU = 0.6
+
+#: The largest behaviour difference for which a time ratio is printed: hand-free, the two largest
+#: joint tracking errors within 0.05 rad of each other; grasp-rigid, both engines holding the
+#: cylinder with a drift in the palm below 5 mm.
+BEHAVIOUR_BOUNDS = {"joint_error_difference_rad": 0.05, "drift_m": 5e-3}
+
+#: MuJoCo's solver settings in the two runs.
+MUJOCO_SETTINGS = {"default": {}, "matched": {"solver": "PGS", "iterations": "200", "tolerance": "1e-6"}}
 
 
 def rotation_rpy(r: float, p: float, y: float) -> np.ndarray:
@@ -57,11 +81,13 @@ def quat(rotation: np.ndarray) -> np.ndarray:
     return q
 
 
-def mujoco_model(hand: prehensa.Hand, palm: np.ndarray, extra: str = "") -> mujoco.MjModel:
+def mujoco_model(hand: prehensa.Hand, palm: np.ndarray, extra: str = "", settings: str = "default") -> mujoco.MjModel:
     """The hand's MJCF with a free palm welded to a mocap target and PD position actuators."""
     gains = hand.coupling_gains(H)
     root = ET.fromstring(hand.to_mjcf())
     option = root.find("option")
+    for key, value in MUJOCO_SETTINGS[settings].items():
+        option.set(key, value)
     option.set("timestep", str(H))
     option.set("cone", "elliptic")
     option.set("integrator", "implicitfast")
@@ -112,7 +138,44 @@ def timed(fn, steps: int, warmup: int) -> np.ndarray:
     return np.asarray(times)
 
 
-def hand_free(hand: prehensa.Hand, steps: int, warmup: int) -> dict:
+def mujoco_state(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    """d's full physics state (what a rollout starts from)."""
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.zeros(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    return state
+
+
+def mujoco_rollout(m: mujoco.MjModel, d: mujoco.MjData, state: np.ndarray, controls: np.ndarray) -> tuple[float, np.ndarray]:
+    """`controls` (n × (nu + 3 + 4): ctrl, mocap position, mocap quaternion) rolled out from
+    `state` in MuJoCo's C loop, one thread; returns seconds per step and the states (n × nstate,
+    time first, then qpos)."""
+    control_spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS | mujoco.mjtState.mjSTATE_MOCAP_QUAT
+    assert controls.shape[1] == mujoco.mj_stateSize(m, control_spec)
+    t0 = time.perf_counter()
+    states, _ = rollout.rollout(m, d, state[None], controls[None], control_spec=control_spec)
+    return (time.perf_counter() - t0) / len(controls), states[0]
+
+
+def mujoco_controls(m: mujoco.MjModel, joints: np.ndarray, palms: np.ndarray) -> np.ndarray:
+    return np.concatenate([joints, palms[:, :3, 3], np.array([quat(p[:3, :3]) for p in palms])], axis=1)
+
+
+def ratios(entry: dict, agrees: bool, why: str) -> dict:
+    """The ratios of a scene, or none with the reason when the behaviours differ."""
+    entry["behaviour_agrees"] = agrees
+    if agrees:
+        entry["engine_ratio"] = entry["prehensa_engine_median_s"] / entry["mujoco_engine_median_s"]
+        entry["engine_ratio_matched"] = entry["prehensa_engine_median_s"] / entry["mujoco_matched_engine_median_s"]
+        entry["ratio"] = entry["prehensa_median_s"] / entry["mujoco_median_s"]
+        entry["refused"] = None
+    else:
+        entry["engine_ratio"] = entry["engine_ratio_matched"] = entry["ratio"] = None
+        entry["refused"] = why
+    return entry
+
+
+def hand_free(hand: prehensa.Hand, steps: int, warmup: int, repeats: int = 5) -> dict:
     palm0 = pose(np.eye(3), [0.0, 0.0, 1.0])
     scene = prehensa.Scene(timestep=H)
     scene.add_hand(hand, "hand", palm_pose=palm0, pads=False)
@@ -142,13 +205,36 @@ def hand_free(hand: prehensa.Hand, steps: int, warmup: int) -> dict:
         errors_m.append(np.abs(d.qpos[qadr] - q).max())
 
     m_times = timed(step_mujoco, steps, warmup)
-    return {
+    # Engine-only: the next `steps` steps of the same motion (whole periods of it: 0.5 s), in one
+    # call per engine, alternating; each MuJoCo setting from the same state.
+    first = warmup + steps
+    palms, joints = zip(*(hand_free_targets(hand, first + k, palm0) for k in range(steps)))
+    palms, joints = np.array(palms), np.array(joints)
+    controls = mujoco_controls(m, joints, palms)
+    matched = mujoco_model(hand, palm0, settings="matched")
+    dm = mujoco.MjData(matched)
+    dm.qpos[:], dm.qvel[:], dm.mocap_pos[:], dm.mocap_quat[:] = d.qpos, d.qvel, d.mocap_pos, d.mocap_quat
+    state, state_matched = mujoco_state(m, d), mujoco_state(matched, dm)
+    p_engine, m_engine, mm_engine, engine_errors = [], [], [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        angles, _ = sim.run("hand", steps, palms, joints)
+        p_engine.append((time.perf_counter() - t0) / steps)
+        engine_errors.append(float(np.abs(angles - joints).max()))
+        m_engine.append(mujoco_rollout(m, d, state, controls)[0])
+        mm_engine.append(mujoco_rollout(matched, dm, state_matched, controls)[0])
+    entry = {
         "name": "hand-free",
-        "prehensa_median_s": float(np.median(p_times)), "prehensa_engine_median_s": float(np.median(engine[warmup:])),
-        "mujoco_median_s": float(np.median(m_times)),
-        "ratio": float(np.median(p_times) / np.median(m_times)),
+        "prehensa_engine_median_s": float(np.median(p_engine)), "mujoco_engine_median_s": float(np.median(m_engine)),
+        "mujoco_matched_engine_median_s": float(np.median(mm_engine)),
+        "prehensa_median_s": float(np.median(p_times)), "mujoco_median_s": float(np.median(m_times)),
+        "prehensa_stages_median_s": float(np.median(engine[warmup:])),
         "prehensa_max_joint_error_rad": float(np.max(errors_p[warmup:])), "mujoco_max_joint_error_rad": float(np.max(errors_m[warmup:])),
+        "prehensa_engine_run_max_joint_error_rad": max(engine_errors),
     }
+    difference = abs(entry["prehensa_max_joint_error_rad"] - entry["mujoco_max_joint_error_rad"])
+    bound = BEHAVIOUR_BOUNDS["joint_error_difference_rad"]
+    return ratios(entry, difference <= bound, f"largest joint tracking errors differ by {difference:.3f} rad (bound {bound} rad)")
 
 
 def grasp_layout(hand: prehensa.Hand) -> dict:
@@ -187,7 +273,7 @@ def grasp_phases(k: int, g: dict):
     return q, palm
 
 
-def grasp_rigid(hand: prehensa.Hand, steps: int) -> dict:
+def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
     g = grasp_layout(hand)
     across = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # body x along world y
     scene = prehensa.Scene(timestep=H)
@@ -217,7 +303,9 @@ def grasp_rigid(hand: prehensa.Hand, steps: int) -> dict:
         engine.append(sum(t for _, t in r.stages))
         drift_p = max(drift_p, float(np.linalg.norm(in_palm_p() - start)))
         c = r.contacts
-        pen_p = max([pen_p, *(-c["gap"][c["force"] > 0])])
+        # The cylinder's own pressing contacts only.
+        on_cylinder = np.char.startswith(c["body_a"], "cylinder/") | np.char.startswith(c["body_b"], "cylinder/")
+        pen_p = max([pen_p, *(-c["gap"][(c["force"] > 0) & on_cylinder])])
 
     p_times = timed(step_prehensa, steps, 0)
     lifted_p = sim.body_state("cylinder")["pose"][2, 3] > g["centre"][2] + 0.025
@@ -228,17 +316,20 @@ def grasp_rigid(hand: prehensa.Hand, steps: int) -> dict:
              f'<geom type="cylinder" size="{g["radius"]} {0.5 * g["length"]}" quat="0.7071068 0 0.7071068 0" friction="{MU} 0.005 0.0001" solref="0.004 1"/></body>')
     for i, (size, at) in enumerate(g["boxes"]):
         extra += f'<geom name="box{i}" type="box" size="{size[0] / 2} {size[1] / 2} {size[2] / 2}" pos="{at[0]} {at[1]} {at[2]}" friction="{MU} 0.005 0.0001"/>'
-    m = mujoco_model(hand, g["palm"], extra)
-    d = mujoco.MjData(m)
-    qadr = [m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]
-    d.qpos[qadr] = g["open"]
+    def prepared(settings: str):
+        m = mujoco_model(hand, g["palm"], extra, settings)
+        d = mujoco.MjData(m)
+        d.qpos[[m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]] = g["open"]
+        for k in range(prep):
+            q, palm = grasp_phases(k, g)
+            d.ctrl[:] = q
+            d.mocap_pos[0] = palm[:3, 3]
+            mujoco.mj_step(m, d)
+        return m, d
+
+    m, d = prepared("default")
     cyl_body = m.body("cylinder").id
     palm_body = m.body("palm").id
-    for k in range(prep):
-        q, palm = grasp_phases(k, g)
-        d.ctrl[:] = q
-        d.mocap_pos[0] = palm[:3, 3]
-        mujoco.mj_step(m, d)
 
     def in_palm_m():
         r = d.xmat[palm_body].reshape(3, 3)
@@ -251,38 +342,64 @@ def grasp_rigid(hand: prehensa.Hand, steps: int) -> dict:
         nonlocal drift_m, pen_m
         mujoco.mj_step(m, d)
         drift_m = max(drift_m, float(np.linalg.norm(in_palm_m() - start_m)))
-        if d.ncon:
-            pen_m = max(pen_m, float(-d.contact.dist[: d.ncon].min()))
+        # The cylinder's own pairs only (the hand's pairs are excluded in the MJCF anyway).
+        for c in d.contact[: d.ncon]:
+            if cyl_body in (m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]):
+                pen_m = max(pen_m, float(-c.dist))
 
     m_times = timed(step_mujoco, steps, 0)
     lifted_m = d.xpos[cyl_body][2] > g["centre"][2] + 0.025
-    return {
+    # Engine-only: the hold goes on, targets fixed, N steps per call, alternating.
+    matched, dm = prepared("matched")
+    q_hold, palm_hold = grasp_phases(prep, g)
+    controls = mujoco_controls(m, np.tile(q_hold, (steps, 1)), np.tile(palm_hold, (steps, 1, 1)))
+    state, state_matched = mujoco_state(m, d), mujoco_state(matched, dm)
+    p_engine, m_engine, mm_engine = [], [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.run("hand", steps)
+        p_engine.append((time.perf_counter() - t0) / steps)
+        m_engine.append(mujoco_rollout(m, d, state, controls)[0])
+        mm_engine.append(mujoco_rollout(matched, dm, state_matched, controls)[0])
+    lifted_engine = sim.body_state("cylinder")["pose"][2, 3] > g["centre"][2] + 0.025
+    entry = {
         "name": "grasp-rigid",
-        "prehensa_median_s": float(np.median(p_times)), "prehensa_engine_median_s": float(np.median(engine)),
-        "mujoco_median_s": float(np.median(m_times)),
-        "ratio": float(np.median(p_times) / np.median(m_times)),
-        "prehensa_held": bool(lifted_p), "mujoco_held": bool(lifted_m),
+        "prehensa_engine_median_s": float(np.median(p_engine)), "mujoco_engine_median_s": float(np.median(m_engine)),
+        "mujoco_matched_engine_median_s": float(np.median(mm_engine)),
+        "prehensa_median_s": float(np.median(p_times)), "mujoco_median_s": float(np.median(m_times)),
+        "prehensa_stages_median_s": float(np.median(engine)),
+        "prehensa_held": bool(lifted_p and lifted_engine), "mujoco_held": bool(lifted_m),
         "prehensa_drift_m": drift_p, "mujoco_drift_m": drift_m,
         "prehensa_max_penetration_m": pen_p, "mujoco_max_penetration_m": pen_m,
         "mujoco_contacts": int(d.ncon),
     }
+    bound = BEHAVIOUR_BOUNDS["drift_m"]
+    agrees = entry["prehensa_held"] and entry["mujoco_held"] and max(drift_p, drift_m) < bound
+    return ratios(entry, agrees, f"held {entry['prehensa_held']} / {entry['mujoco_held']}, drift {drift_p:.2e} / {drift_m:.2e} m (bound {bound} m)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--steps", type=int, default=2000, help="timed steps per run (whole periods of hand-free's 0.5 s motion)")
+    parser.add_argument("--repeats", type=int, default=5, help="engine-only runs per engine, alternating")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     hand = prehensa.Hand.default("right")
-    scenes = [hand_free(hand, args.steps, 200), grasp_rigid(hand, args.steps)]
+    scenes = [hand_free(hand, args.steps, 500, args.repeats), grasp_rigid(hand, args.steps, args.repeats)]
     if args.json:
-        print(json.dumps({"scenes": scenes, "mujoco_version": mujoco.__version__}, indent=2))
+        print(json.dumps({"scenes": scenes, "mujoco_version": mujoco.__version__, "mujoco_settings": MUJOCO_SETTINGS, "behaviour_bounds": BEHAVIOUR_BOUNDS}, indent=2))
         return
-    print(f"Prehensa vs MuJoCo {mujoco.__version__}, {args.steps} timed steps at 1 ms, medians of one Python-level step")
+    print(f"Prehensa vs MuJoCo {mujoco.__version__}, {args.steps} steps at 1 ms; engine-only: N steps per call, median of {args.repeats} alternating runs")
     for s in scenes:
-        print(f"{s['name']:<12} prehensa {s['prehensa_median_s'] * 1e6:8.1f} µs (engine {s['prehensa_engine_median_s'] * 1e6:7.1f} µs)  "
-              f"mujoco {s['mujoco_median_s'] * 1e6:8.1f} µs  ratio {s['ratio']:.2f}")
-        rest = {k: v for k, v in s.items() if not k.endswith("median_s") and k not in ("name", "ratio")}
+        us = lambda k: s[k] * 1e6  # noqa: E731
+        print(f"{s['name']:<12} engine: prehensa {us('prehensa_engine_median_s'):7.1f} µs, mujoco {us('mujoco_engine_median_s'):7.1f} µs "
+              f"(matched budget {us('mujoco_matched_engine_median_s'):7.1f} µs); Python-level: {us('prehensa_median_s'):7.1f} vs {us('mujoco_median_s'):7.1f} µs")
+        if s["refused"]:
+            print(f"             no ratio: the engines do not do the same thing ({s['refused']})")
+        else:
+            print(f"             ratios: engine {s['engine_ratio']:.2f} (matched {s['engine_ratio_matched']:.2f}), Python-level {s['ratio']:.2f}")
+        skip = ("name", "refused", "behaviour_agrees", "engine_ratio", "engine_ratio_matched", "ratio")
+        rest = {k: v for k, v in s.items() if not k.endswith("median_s") and k not in skip}
         print("             " + ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in rest.items()))
 
 

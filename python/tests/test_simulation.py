@@ -231,3 +231,32 @@ def test_collide_contacts_against_a_mesh_die():
     np.testing.assert_allclose(c["gap"], 1e-4 * np.sqrt(0.5), atol=1e-12)
     with pytest.raises(ValueError, match="simple polygon"):
         scene.add_fixed("bad", shape="prism", profile=np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]]), length=1.0)
+
+
+def test_run_equals_stepping_one_call_at_a_time() -> None:
+    """`Simulation.run` (n steps in Rust, targets per step from arrays) is the same step loop as
+    calling set_hand_target and step n times: bit-identical joints."""
+    hand = prehensa.Hand.default("right")
+    palm0 = np.eye(4)
+    palm0[2, 3] = 1.0
+    n = 60
+    palms = np.repeat(palm0[None], n, axis=0)
+    palms[:, 0, 3] += np.linspace(0.0, 0.02, n)
+    joints = np.outer(np.linspace(0.0, 0.5, n), np.clip(hand.joint_limits[:, 1], 0.0, None))
+
+    def sim():
+        scene = prehensa.Scene()
+        scene.add_hand(hand, "hand", palm_pose=palm0, pads=False)
+        return prehensa.Simulation(scene)
+
+    a, b = sim(), sim()
+    angles, rollbacks = a.run("hand", n, palms, joints)
+    stepped = []
+    for k in range(n):
+        b.set_hand_target("hand", palm_pose=palms[k], joints=joints[k])
+        b.step()
+        stepped.append(b.hand_state("hand")["q"])
+    assert rollbacks == 0 and angles.shape == (n, 20)
+    np.testing.assert_array_equal(angles, np.array(stepped))
+    with pytest.raises(ValueError, match="palm_poses"):
+        a.run("hand", 3, palms)

@@ -18,15 +18,33 @@ def load():
     return module
 
 
+FIELDS = {"name", "prehensa_engine_median_s", "mujoco_engine_median_s", "engine_ratio", "prehensa_median_s", "mujoco_median_s", "ratio"}
+
+
 def test_hand_free_tracks_in_both_engines() -> None:
     vs = load()
-    r = vs.hand_free(prehensa.Hand.default("right"), 100, 200)
+    r = vs.hand_free(prehensa.Hand.default("right"), 100, 200, repeats=1)
+    assert FIELDS <= set(r)
+    # Both engines track the same targets the same way (the exported MJCF excludes the hand's
+    # own pairs), so the script gives a ratio.
     assert r["prehensa_max_joint_error_rad"] < 0.1 and r["mujoco_max_joint_error_rad"] < 0.1
+    assert r["behaviour_agrees"] and r["refused"] is None and r["engine_ratio"] is not None
+    # The engine-only run (one call, targets from arrays) tracks like the step-by-step one.
+    assert r["prehensa_engine_run_max_joint_error_rad"] < 0.1
+
+
+def test_no_ratio_when_the_engines_disagree() -> None:
+    vs = load()
+    entry = {"prehensa_engine_median_s": 1.0, "mujoco_engine_median_s": 2.0, "mujoco_matched_engine_median_s": 2.0, "prehensa_median_s": 1.0, "mujoco_median_s": 1.0}
+    refused = vs.ratios(dict(entry), False, "drift differs")
+    assert refused["engine_ratio"] is None and refused["ratio"] is None and refused["refused"] == "drift differs"
+    assert vs.ratios(dict(entry), True, "")["engine_ratio"] == 0.5
 
 
 def test_grasp_rigid_holds_in_both_engines() -> None:
     vs = load()
-    r = vs.grasp_rigid(prehensa.Hand.default("right"), 50)
+    r = vs.grasp_rigid(prehensa.Hand.default("right"), 50, repeats=1)
+    assert FIELDS <= set(r) and r["behaviour_agrees"]
     assert r["prehensa_held"] and r["mujoco_held"]
     assert r["prehensa_max_penetration_m"] < 1e-5
     assert r["prehensa_drift_m"] < 1e-3

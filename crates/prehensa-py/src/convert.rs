@@ -34,7 +34,12 @@ pub(crate) fn matrix4(py: Python<'_>, m: nalgebra::Matrix4<f64>) -> Bound<'_, Py
 
 pub(crate) fn pose_from(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pose> {
     let m = float_array(obj, &[4, 4], what)?;
-    let pose = Pose::from_matrix(&Matrix4::from_row_slice(&m));
+    pose_checked(&Matrix4::from_row_slice(&m), what)
+}
+
+/// A 4×4 matrix as a rigid pose, refused unless its rotation is orthonormal and proper.
+pub(crate) fn pose_checked(m: &Matrix4<f64>, what: &str) -> PyResult<Pose> {
+    let pose = Pose::from_matrix(m);
     let r = pose.rotation;
     if (r.transpose() * r - nalgebra::Matrix3::identity()).norm() > 1e-6 || (r.determinant() - 1.0).abs() > 1e-6 {
         return Err(value_error(format!("{what}: the rotation block is not orthonormal with determinant +1")));

@@ -3,7 +3,9 @@
 
 use crate::convert::*;
 use crate::hand::*;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix4, Vector3, Vector6};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2};
 use numpy::{PyArray1, PyReadonlyArray2};
 use prehensa_hand::anatomy::FINGER_DOF;
 use prehensa_hand::controllers::FingerControl;
@@ -326,6 +328,47 @@ impl PySimulation {
             .map(|f| float_array(f, &[5, 3], "fingertips").map(|t| std::array::from_fn(|i| Vector3::new(t[3 * i], t[3 * i + 1], t[3 * i + 2]))))
             .transpose()?;
         self.sim.set_hand_target(name, pose, twist, joints.as_deref(), tips).map_err(value_error)
+    }
+
+    /// Runs `n` steps in Rust, one Python call: at step k the hand `name` gets `palm_poses[k]`
+    /// (n×4×4, world) and `joints[k]` (n×20, radians) as targets when given (else keeps its
+    /// targets). Returns the hand's joint angles after each step (n×20) and the steps rolled
+    /// back. The loop reuses one report and allocates nothing per step (for timing the engine
+    /// without Python in between).
+    #[pyo3(signature = (name, n, palm_poses = None, joints = None))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        name: &str,
+        n: usize,
+        palm_poses: Option<&Bound<'py, PyAny>>,
+        joints: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, usize)> {
+        let poses = palm_poses
+            .map(|p| {
+                let flat = float_array(p, &[n, 4, 4], "palm_poses")?;
+                flat.chunks_exact(16).enumerate().map(|(k, m)| pose_checked(&Matrix4::from_row_slice(m), &format!("palm_poses[{k}]"))).collect::<PyResult<Vec<_>>>()
+            })
+            .transpose()?;
+        let joints = joints.map(|q| float_array(q, &[n, FINGER_DOF], "joints")).transpose()?;
+        self.sim.hand_state(name).map_err(value_error)?;
+        let articulation = self.sim.model().articulation(name).expect("a hand is an articulation");
+        let mut angles = Array2::<f64>::zeros((n, FINGER_DOF));
+        let mut report = StepReport::default();
+        let mut rollbacks = 0;
+        for k in 0..n {
+            let pose = poses.as_ref().map(|p| p[k]);
+            let q = joints.as_ref().map(|q| &q[k * FINGER_DOF..(k + 1) * FINGER_DOF]);
+            if pose.is_some() || q.is_some() {
+                self.sim.set_hand_target(name, pose, None, q, None).map_err(value_error)?;
+            }
+            self.sim.step_into(&mut report);
+            rollbacks += report.fallbacks.len();
+            for (a, v) in angles.row_mut(k).iter_mut().zip(&self.sim.state().articulations[articulation].q) {
+                *a = *v;
+            }
+        }
+        Ok((angles.into_pyarray(py), rollbacks))
     }
 
     /// Puts a hand's joints at `joints` (20,) radians, at rest, and makes them its target (a

@@ -162,6 +162,8 @@ class Simulation:
     def set_device_pose(self, name: str, pose: ArrayLike, twist: Optional[ArrayLike] = None) -> None: ...
     def place_hand(self, name: str, joints: ArrayLike) -> None:
         """Puts a hand's joints at a posture, at rest, as its target."""
+    def run(self, name: str, n: int, palm_poses: Optional[ArrayLike] = None, joints: Optional[ArrayLike] = None) -> tuple[npt.NDArray[np.float64], int]:
+        """n steps in one call: per-step targets (n×4×4 palm poses, n×20 joints) for hand `name`; returns its joints after each step (n×20) and the rollbacks."""
     def step(self, n: int = 1) -> StepReport:
         """Advances n steps; the report carries every rollback of those steps."""
     def hand_state(self, name: str) -> dict[str, npt.NDArray[np.float64]]:
