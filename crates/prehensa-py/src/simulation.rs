@@ -14,11 +14,12 @@ use prehensa_hand::scene::{shape_inertia, BodyShape, DeviceCoupling, Scene, Scen
 use prehensa_hand::simulation::Simulation;
 use prehensa_sim::collision::MeshShape;
 use prehensa_sim::friction::FrictionCoefficients;
-use prehensa_sim::step::{ContactStatus, StepReport};
+use prehensa_sim::step::{Contact, ContactStatus, StepReport};
 use prehensa_sim::Shape;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// What to simulate: hands, free rigid bodies, the time step and gravity.
 #[pyclass(name = "Scene", module = "prehensa")]
@@ -254,36 +255,79 @@ const FORCE_SUM_FIELDS: &[(&str, &str)] = &[("name", "U64"), ("normal", "f8"), (
 const QUERY_CONTACT_FIELDS: &[(&str, &str)] =
     &[("body_a", "U96"), ("body_b", "U96"), ("pad", "i8"), ("node", "i8"), ("point", "(3,)f8"), ("normal", "(3,)f8"), ("gap", "f8"), ("id", "U96")];
 
-/// What one step did.
-#[pyclass(name = "StepReport", module = "prehensa", frozen, get_all)]
+/// What one step did. The arrays are built when asked for, so that stepping from Python pays
+/// for what it reads.
+#[pyclass(name = "StepReport", module = "prehensa", frozen)]
 pub(crate) struct PyStepReport {
     /// Time at the end of the step, s.
+    #[pyo3(get)]
     time: f64,
     /// Wall-clock seconds per stage.
+    #[pyo3(get)]
     stages: Vec<(String, f64)>,
     /// Joint-limit constraints active.
+    #[pyo3(get)]
     active_limits: usize,
     /// Gauss–Seidel sweeps of the contact and limit solve.
+    #[pyo3(get)]
     solver_sweeps: usize,
     /// Largest residual of the contact law or a limit after the solve, m/s (rad/s).
+    #[pyo3(get)]
     solver_residual: f64,
     /// Whether the solve reached its tolerance within its sweep cap.
+    #[pyo3(get)]
     solver_converged: bool,
     /// (articulation, reason) of every rolled-back step over the call.
+    #[pyo3(get)]
     fallbacks: Vec<(String, String)>,
-    /// Contacts of the last step, a numpy structured array: `body_a`, `body_b`
-    /// ("articulation/body"), `point` (3,) m, `normal` (3,) from b towards a, `gap` m, `force`
-    /// (normal) N, `friction` (2,) N along the two tangents, `status` "open" | "stick" | "slip".
-    contacts: Py<PyAny>,
-    /// Per pad of the last step, a structured array: `name`, `normal` N, `tangential` N,
-    /// `contacts`, `slipping`.
-    pad_forces: Py<PyAny>,
-    /// Per finger (and palm) of the last step, the same fields as `pad_forces`.
-    finger_forces: Py<PyAny>,
+    contact_list: Vec<Contact>,
+    /// "articulation/body" of every body, per articulation.
+    body_names: Arc<Vec<Vec<String>>>,
+    pad_sums: Vec<ForceSum>,
+    finger_sums: Vec<ForceSum>,
+}
+
+fn force_sums<'py>(py: Python<'py>, sums: &[ForceSum]) -> PyResult<Bound<'py, PyAny>> {
+    let rows: Vec<_> = sums.iter().map(|f| (f.name.clone(), f.normal, f.tangential, f.contacts as i64, f.slipping as i64)).collect();
+    structured_array(py, FORCE_SUM_FIELDS, rows)
 }
 
 #[pymethods]
 impl PyStepReport {
+    /// Contacts of the last step, a numpy structured array: `body_a`, `body_b`
+    /// ("articulation/body"), `point` (3,) m, `normal` (3,) from b towards a, `gap` m, `force`
+    /// (normal) N, `friction` (2,) N along the two tangents, `status` "open" | "stick" | "slip".
+    #[getter]
+    fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let name = |(a, b): (usize, usize)| self.body_names[a][b].clone();
+        let rows: Vec<_> = self
+            .contact_list
+            .iter()
+            .map(|c| {
+                let status = match c.status {
+                    ContactStatus::Open => "open",
+                    ContactStatus::Stick => "stick",
+                    ContactStatus::Slip => "slip",
+                };
+                (name(c.a), name(c.b), [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, c.force, [c.friction[0], c.friction[1]], status)
+            })
+            .collect();
+        structured_array(py, STEP_CONTACT_FIELDS, rows)
+    }
+
+    /// Per pad of the last step, a structured array: `name`, `normal` N, `tangential` N,
+    /// `contacts`, `slipping`.
+    #[getter]
+    fn pad_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        force_sums(py, &self.pad_sums)
+    }
+
+    /// Per finger (and palm) of the last step, the same fields as `pad_forces`.
+    #[getter]
+    fn finger_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        force_sums(py, &self.finger_sums)
+    }
+
     fn __repr__(&self) -> String {
         format!("StepReport(time={:.6}, active_limits={}, fallbacks={:?})", self.time, self.active_limits, self.fallbacks)
     }
@@ -293,6 +337,8 @@ impl PyStepReport {
 #[pyclass(name = "Simulation", module = "prehensa")]
 pub(crate) struct PySimulation {
     sim: Simulation,
+    /// "articulation/body" of every body, per articulation, named once for the step reports.
+    body_names: Arc<Vec<Vec<String>>>,
 }
 
 #[pymethods]
@@ -300,7 +346,9 @@ impl PySimulation {
     /// Builds the simulation of a scene, everything at rest at its initial pose.
     #[new]
     fn new(scene: &PyScene) -> PyResult<Self> {
-        Simulation::new(&scene.scene).map(|sim| Self { sim }).map_err(value_error)
+        let sim = Simulation::new(&scene.scene).map_err(value_error)?;
+        let body_names = sim.model().articulations.iter().map(|a| a.body.bodies().iter().map(|b| format!("{}/{}", a.name, b.name)).collect()).collect();
+        Ok(Self { sim, body_names: Arc::new(body_names) })
     }
 
     /// Simulated time, s.
@@ -388,7 +436,7 @@ impl PySimulation {
 
     /// Advances `n` steps; returns the last step's report with every rollback of the `n` steps.
     #[pyo3(signature = (n = 1))]
-    fn step(&mut self, py: Python<'_>, n: usize) -> PyResult<PyStepReport> {
+    fn step(&mut self, n: usize) -> PyStepReport {
         let mut fallbacks = Vec::new();
         let mut r = StepReport::default();
         for _ in 0..n.max(1) {
@@ -396,37 +444,11 @@ impl PySimulation {
             fallbacks.extend(r.fallbacks.iter().map(|f| (f.articulation.clone(), f.reason.to_string())));
         }
         let model = self.sim.model();
-        let name = |(a, b): (usize, usize)| format!("{}/{}", model.articulations[a].name, model.articulations[a].body.bodies()[b].name);
-        let rows: Vec<_> = r
-            .contacts
-            .iter()
-            .map(|c| {
-                let status = match c.status {
-                    ContactStatus::Open => "open",
-                    ContactStatus::Stick => "stick",
-                    ContactStatus::Slip => "slip",
-                };
-                (
-                    name(c.a),
-                    name(c.b),
-                    [c.point[0], c.point[1], c.point[2]],
-                    [c.normal[0], c.normal[1], c.normal[2]],
-                    c.gap,
-                    c.force,
-                    [c.friction[0], c.friction[1]],
-                    status,
-                )
-            })
-            .collect();
-        let contacts = structured_array(py, STEP_CONTACT_FIELDS, rows)?.unbind();
-        let sums = |v: Vec<ForceSum>| -> PyResult<Py<PyAny>> {
-            let rows: Vec<_> = v.into_iter().map(|f| (f.name, f.normal, f.tangential, f.contacts as i64, f.slipping as i64)).collect();
-            Ok(structured_array(py, FORCE_SUM_FIELDS, rows)?.unbind())
-        };
-        Ok(PyStepReport {
-            pad_forces: sums(pad_forces(model, &r))?,
-            finger_forces: sums(finger_forces(model, &r))?,
-            contacts,
+        PyStepReport {
+            pad_sums: pad_forces(model, &r),
+            finger_sums: finger_forces(model, &r),
+            contact_list: std::mem::take(&mut r.contacts),
+            body_names: self.body_names.clone(),
             time: r.time,
             stages: r.stages.iter().map(|(n, t)| (n.to_string(), *t)).collect(),
             active_limits: r.active_limits,
@@ -434,7 +456,7 @@ impl PySimulation {
             solver_residual: r.solver.residual,
             solver_converged: r.solver.converged,
             fallbacks,
-        })
+        }
     }
 
     /// A hand's state: `palm_pose` 4×4, `q` (20,), `v` (26,) = palm twist (linear; angular, palm
