@@ -309,7 +309,16 @@ impl PyStepReport {
                     ContactStatus::Stick => "stick",
                     ContactStatus::Slip => "slip",
                 };
-                (name(c.a), name(c.b), [c.point[0], c.point[1], c.point[2]], [c.normal[0], c.normal[1], c.normal[2]], c.gap, c.force, [c.friction[0], c.friction[1]], status)
+                (
+                    name(c.a),
+                    name(c.b),
+                    [c.point[0], c.point[1], c.point[2]],
+                    [c.normal[0], c.normal[1], c.normal[2]],
+                    c.gap,
+                    c.force,
+                    [c.friction[0], c.friction[1]],
+                    status,
+                )
             })
             .collect();
         structured_array(py, STEP_CONTACT_FIELDS, rows)
@@ -395,7 +404,10 @@ impl PySimulation {
         let poses = palm_poses
             .map(|p| {
                 let flat = float_array(p, &[n, 4, 4], "palm_poses")?;
-                flat.chunks_exact(16).enumerate().map(|(k, m)| pose_checked(&Matrix4::from_row_slice(m), &format!("palm_poses[{k}]"))).collect::<PyResult<Vec<_>>>()
+                flat.chunks_exact(16)
+                    .enumerate()
+                    .map(|(k, m)| pose_checked(&Matrix4::from_row_slice(m), &format!("palm_poses[{k}]")))
+                    .collect::<PyResult<Vec<_>>>()
             })
             .transpose()?;
         let joints = joints.map(|q| float_array(q, &[n, FINGER_DOF], "joints")).transpose()?;

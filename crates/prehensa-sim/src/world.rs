@@ -368,6 +368,9 @@ pub struct State {
     /// The last step's contact impulses (contact frame: normal, two tangents, N·s) by persistent
     /// key, sorted: the next step starts from them (warm start).
     pub(crate) warm_start: Vec<(ContactKey, Vector3<f64>)>,
+    /// The joint limits that held at the end of the last step, (articulation, coordinate, +1 for
+    /// a lower / −1 for an upper limit, impulse N·m·s): the next step starts from them.
+    pub(crate) limit_warm_start: Vec<(usize, usize, f64, f64)>,
     /// The state before the last step, restored when a step fails its checks.
     pub(crate) last_good: Vec<ArticulationState>,
     /// Every per-step buffer of the pipeline, sized for the model and reused.
@@ -396,6 +399,14 @@ impl State {
                 surface: PadSurface::new(i as u32, p.surface_nodes.clone(), p.rest.clone()),
             })
             .collect();
-        State { time: 0.0, last_good: articulations.clone(), articulations, pads, warm_start: Vec::new(), work: StepWorkspace::new(model) }
+        State {
+            time: 0.0,
+            last_good: articulations.clone(),
+            articulations,
+            pads,
+            warm_start: Vec::new(),
+            limit_warm_start: Vec::new(),
+            work: StepWorkspace::new(model),
+        }
     }
 }

@@ -38,6 +38,14 @@ impl Row {
         self.weight = sign * self.response[coordinate];
     }
 
+    /// Starts from impulse `lambda` (≥ 0), applied to the velocities.
+    pub fn warm_start(&mut self, lambda: f64, systems: &mut [VelocitySystem]) {
+        self.lambda = lambda.max(0.0);
+        for (v, r) in systems[self.articulation].velocity.iter_mut().zip(&self.response) {
+            *v += self.lambda * r;
+        }
+    }
+
     pub fn value(&self, systems: &[VelocitySystem]) -> f64 {
         self.sign * systems[self.articulation].velocity[self.coordinate]
     }

@@ -4,6 +4,32 @@ use super::constraints::Row;
 use super::workspace::VelocitySystem;
 use crate::world::{ArticulationState, Model};
 
+/// Adds the rows of the limits that held last step (`held`: articulation, coordinate, sign,
+/// impulse), each starting from its impulse, applied to the velocities.
+pub(crate) fn add_held(
+    model: &Model,
+    articulations: &[ArticulationState],
+    systems: &mut [VelocitySystem],
+    held: &[(usize, usize, f64, f64)],
+    rows: &mut Vec<Row>,
+    live: &mut usize,
+) {
+    let h = model.options.timestep;
+    for &(a, coordinate, sign, lambda) in held {
+        let art = &model.articulations[a];
+        let j = coordinate - art.base.dof();
+        let (lo, hi) = art.body.limits()[j];
+        let limit = if sign > 0.0 { lo } else { hi };
+        if *live == rows.len() {
+            rows.push(Row::default());
+        }
+        let row = &mut rows[*live];
+        row.set(a, coordinate, sign, sign * (limit - articulations[a].q[j]) / h, systems);
+        row.warm_start(lambda, systems);
+        *live += 1;
+    }
+}
+
 /// Adds a row (into the pool `rows`, `live` of them in use) for every limit the current
 /// velocities would cross that has none yet. Returns whether any row was added.
 pub(crate) fn add_crossed(model: &Model, articulations: &[ArticulationState], systems: &[VelocitySystem], rows: &mut Vec<Row>, live: &mut usize) -> bool {

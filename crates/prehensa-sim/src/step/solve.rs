@@ -16,9 +16,11 @@ use crate::world::{ContactOptions, Model, State};
 /// cross them; impulses on one row move the others, so crossed limits are looked for again
 /// after each solve.
 pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
-    let State { articulations, work, .. } = state;
+    let State { articulations, work, limit_warm_start, .. } = state;
     let options = &model.options.contact;
     work.live_rows = 0;
+    // The limits that held last step start from their impulse (warm start, as the contacts do).
+    joint_limits::add_held(model, articulations, &mut work.systems, limit_warm_start, &mut work.rows, &mut work.live_rows);
     joint_limits::add_crossed(model, articulations, &work.systems, &mut work.rows, &mut work.live_rows);
     let blocks = &mut work.assembly.blocks[..work.assembly.live_blocks];
     for _round in 0..4 {
@@ -29,7 +31,10 @@ pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
             break;
         }
     }
-    report.active_limits = work.rows[..work.live_rows].iter().filter(|r| r.lambda > 0.0).count();
+    let held = &work.rows[..work.live_rows];
+    report.active_limits = held.iter().filter(|r| r.lambda > 0.0).count();
+    limit_warm_start.clear();
+    limit_warm_start.extend(held.iter().filter(|r| r.lambda > 0.0).map(|r| (r.articulation, r.coordinate, r.sign, r.lambda)));
 }
 
 /// Sweeps between residual measurements.
