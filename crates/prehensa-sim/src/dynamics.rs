@@ -52,14 +52,29 @@ fn local_transforms_into(model: &MultiBody, q: &[f64], out: &mut Vec<Transform>)
 }
 
 /// Buffers of the recursive algorithms (per-body transforms, velocities, accelerations,
-/// forces, composite inertias), reused across calls so that a step allocates nothing.
+/// forces, composite inertias), reused across calls so that a step allocates nothing. One
+/// scratch serves one model: it keeps the transforms of the last configuration it saw.
 #[derive(Clone, Debug, Default)]
 pub struct DynamicsScratch {
     transforms: Vec<Transform>,
+    /// The joint angles `transforms` were computed at: the mass matrix and the bias forces of one
+    /// configuration share them (each costs a sine and a cosine per joint).
+    transforms_q: Vec<f64>,
     velocity: Vec<Vector6<f64>>,
     acceleration: Vec<Vector6<f64>>,
     force: Vec<Vector6<f64>>,
     composite: Vec<Matrix6<f64>>,
+}
+
+impl DynamicsScratch {
+    /// The local transforms at `q`, recomputed only when `q` (or the model's size) changed.
+    fn update_transforms(&mut self, model: &MultiBody, q: &[f64]) {
+        if self.transforms.len() != model.bodies().len() || self.transforms_q != q {
+            local_transforms_into(model, q, &mut self.transforms);
+            self.transforms_q.clear();
+            self.transforms_q.extend_from_slice(q);
+        }
+    }
 }
 
 /// Root twist `(ω; v)` from generalised velocities (zero for a fixed base).
@@ -100,7 +115,7 @@ pub fn inverse_dynamics_into(
     let nb = base.dof();
     let n = model.bodies().len();
     let accel = |k: usize| a.map_or(0.0, |a| a[k]);
-    local_transforms_into(model, q, &mut scratch.transforms);
+    scratch.update_transforms(model, q);
     let DynamicsScratch { transforms: x, velocity: vel, acceleration: acc, force, .. } = scratch;
     for buffer in [&mut *vel, &mut *acc, &mut *force] {
         buffer.clear();
@@ -157,7 +172,7 @@ pub fn mass_matrix(model: &MultiBody, base: Base, q: &[f64]) -> DMatrix<f64> {
 pub fn mass_matrix_into(model: &MultiBody, base: Base, q: &[f64], scratch: &mut DynamicsScratch, h: &mut DMatrix<f64>) {
     let nb = base.dof();
     let n = model.bodies().len();
-    local_transforms_into(model, q, &mut scratch.transforms);
+    scratch.update_transforms(model, q);
     let DynamicsScratch { transforms: x, composite, .. } = scratch;
     composite.clear();
     composite.extend(model.bodies().iter().map(|b| spatial_inertia(&b.inertia)));
