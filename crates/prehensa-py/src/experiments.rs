@@ -1,9 +1,9 @@
 //! `prehensa.experiments`: the virtual experiments (indentation, sphere on a plane, pad
 //! compression and calibration, incline, pinch, power grasp, finger flexion).
 
-use crate::convert::*;
-use crate::fem::*;
-use crate::hand::*;
+use crate::convert::{float_array, value_error};
+use crate::fem::{fem_error, parse_formulation, PyTetMesh};
+use crate::hand::PyHand;
 use numpy::PyArray1;
 use prehensa_hand::experiments::finger_flexion::finger_flexion as hand_finger_flexion;
 use prehensa_hand::experiments::pinch::Pinch;

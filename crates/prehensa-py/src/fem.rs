@@ -1,6 +1,6 @@
 //! `prehensa.fem`: the native tetrahedral mesh behind `prehensa.fem.TetMesh`.
 
-use crate::convert::*;
+use crate::convert::{float_array, index_list, value_error};
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};

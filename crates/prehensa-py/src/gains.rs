@@ -1,6 +1,6 @@
 //! `prehensa.gain_table` and `prehensa.stability`: the couplings' gains and their stability.
 
-use crate::convert::*;
+use crate::convert::value_error;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2};
 use prehensa_hand::gains;

@@ -1,7 +1,7 @@
 //! `prehensa.Hand`: building a hand, its kinematics, dynamics and exports.
 
-use crate::convert::*;
-use crate::fem::*;
+use crate::convert::{float_array, matrix4, parse_side, pose_from, value_error};
+use crate::fem::PyTetMesh;
 use nalgebra::Vector3;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2};

@@ -1,8 +1,8 @@
 //! `prehensa.Scene`, `prehensa.Simulation` and `prehensa.StepReport`; the contact query behind
 //! `prehensa.collide`.
 
-use crate::convert::*;
-use crate::hand::*;
+use crate::convert::{float_array, matrix4, pose_checked, pose_from, structured_array, twist_from, value_error};
+use crate::hand::PyHand;
 use nalgebra::{Matrix4, Vector3, Vector6};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2};
