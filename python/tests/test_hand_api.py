@@ -152,7 +152,10 @@ def test_cli_export(prehensa_bin, tmp_path, fmt):
         d = mujoco.MjData(m)
         d.qpos[[m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]] = q
         mujoco.mj_kinematics(m, d)
-        for link, pose in ours.items():
+        bodies = {m.body(i).name for i in range(m.nbody)}
+        # The massless MCP/CMC connectors are folded into their children in the MJCF.
+        assert {link for link in ours if link not in bodies} == {f"{f}_mcp_link" for f in ("index", "middle", "ring", "little")} | {"thumb_cmc_link"}
+        for link, pose in ((link, pose) for link, pose in ours.items() if link in bodies):
             b = m.body(link).id
             np.testing.assert_allclose(d.xpos[b], pose[:3, 3], atol=1e-9, err_msg=link)
             np.testing.assert_allclose(d.xmat[b].reshape(3, 3), pose[:3, :3], atol=1e-9, err_msg=link)
