@@ -12,7 +12,7 @@ use crate::friction::{FrictionCoefficients, FrictionTable};
 use crate::stats::{median, percentile};
 use crate::step::{step_into, ContactStatus, InputError, Inputs, StepReport};
 use crate::world::{ArticulationModel, Model, ModelError, PadModel, State, StepOptions};
-use crate::{Body, Inertia, Joint, JointKind, MultiBody, Pose};
+use crate::{Inertia, MultiBody, Pose};
 
 /// Why an engine scene could not be run.
 #[derive(Debug, thiserror::Error)]
@@ -145,20 +145,11 @@ pub fn sphere_plane(steps: usize, warmup: usize) -> Result<Vec<SceneBench>, Benc
             let material = Material { young: 1.0e7, poisson: 0.49 };
             let compliance = SurfaceCompliance::compute(&mesh, &material, Formulation::AverageNodalPressure, &fixed).map_err(FemError::from)?;
             let weld = |name: &str, shape: Option<crate::Shape>, inertia: Inertia| {
-                MultiBody::new(
-                    name,
-                    vec![Body {
-                        name: name.into(),
-                        parent: None,
-                        joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-                        inertia,
-                        geometries: shape
-                            .into_iter()
-                            .map(|shape| crate::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() })
-                            .collect(),
-                    }],
-                )
-                .expect("one body is a tree")
+                let geometries = shape
+                    .into_iter()
+                    .map(|shape| crate::Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() })
+                    .collect();
+                MultiBody::single(name, inertia, geometries)
             };
             let mut model = Model::new(
                 vec![

@@ -275,6 +275,19 @@ impl MultiBody {
         Ok(Self { name: name.into(), bodies, dof_of_body, body_of_dof, home, space_twists, limits, dof_parents })
     }
 
+    /// A tree of one body and no joint (its root joint `<name>_root`): a free object or a fixed
+    /// fixture, by the articulation's base.
+    pub fn single(name: &str, inertia: Inertia, geometries: Vec<Geometry>) -> MultiBody {
+        let body = Body {
+            name: name.into(),
+            parent: None,
+            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
+            inertia,
+            geometries,
+        };
+        MultiBody::new(name, vec![body]).expect("one body without a joint is a valid tree")
+    }
+
     /// Model name.
     pub fn name(&self) -> &str {
         &self.name

@@ -9,25 +9,14 @@ use prehensa_sim::fem::{Formulation, Material, SurfaceCompliance, TetMesh};
 use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
 use prehensa_sim::step::{step, ContactStatus, Inputs};
 use prehensa_sim::world::{ArticulationModel, ContactOptions, Model, PadModel, State, StepOptions};
-use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose, Shape};
+use prehensa_sim::{Geometry, Inertia, MultiBody, Pose, Shape};
 
 const RADIUS: f64 = 0.02;
 
 fn rigid(name: &str, shape: Option<Shape>, inertia: Inertia) -> MultiBody {
-    MultiBody::new(
-        name,
-        vec![Body {
-            name: name.into(),
-            parent: None,
-            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-            inertia,
-            geometries: shape
-                .into_iter()
-                .map(|shape| Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() })
-                .collect(),
-        }],
-    )
-    .unwrap()
+    let geometries =
+        shape.into_iter().map(|shape| Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: "steel".into() }).collect();
+    MultiBody::single(name, inertia, geometries)
 }
 
 struct Ball {

@@ -13,7 +13,7 @@ use prehensa_sim::fem::FemError;
 use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
 use prehensa_sim::step::{step, Actuation, Inputs};
 use prehensa_sim::world::{ArticulationModel, Model, ModelError, PadModel, State, StepOptions};
-use prehensa_sim::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Pose, Shape};
+use prehensa_sim::{Geometry, Inertia, MultiBody, Pose, Shape};
 
 use crate::anatomy::Finger;
 use crate::hand::Hand;
@@ -85,20 +85,6 @@ pub enum PinchError {
 const MATERIAL: &str = "pulp";
 const OBJECT: &str = "object";
 
-fn body(name: &str, inertia: Inertia, geometries: Vec<Geometry>) -> MultiBody {
-    MultiBody::new(
-        name,
-        vec![Body {
-            name: name.into(),
-            parent: None,
-            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-            inertia,
-            geometries,
-        }],
-    )
-    .expect("one body is a tree")
-}
-
 impl Pinch {
     /// Runs the pinch with the pulp of `hand`'s index finger.
     pub fn run(&self, hand: &Hand) -> Result<PinchResult, PinchError> {
@@ -127,7 +113,7 @@ impl Pinch {
         let cyl_inertia = Inertia { mass: m, com: Vector3::zeros(), inertia: Matrix3::from_diagonal(&Vector3::new(across, across, 0.5 * m * r * r)) };
         // Our cylinders run along their frame's x: turn x into z.
         let upright = Pose::new(Matrix3::from_columns(&[Vector3::z(), Vector3::x(), Vector3::y()]), Vector3::zeros());
-        let cylinder = body(
+        let cylinder = MultiBody::single(
             OBJECT,
             cyl_inertia,
             vec![Geometry { name: "cylinder".into(), shape: Shape::Cylinder { radius: r, half_length }, pose: upright, material: OBJECT.into() }],
@@ -149,7 +135,7 @@ impl Pinch {
         for k in 0..2 {
             articulations.push(ArticulationModel {
                 name: format!("finger{k}"),
-                body: body(&format!("finger{k}"), finger_inertia, vec![]),
+                body: MultiBody::single(&format!("finger{k}"), finger_inertia, vec![]),
                 base: Base::Free,
                 joint_damping: vec![],
             });

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 
 use crate::dynamics::Base;
 use crate::friction::{FrictionCoefficients, FrictionTable};
-use crate::multibody::{Body, Geometry, Inertia, Joint, JointKind, MultiBody, Shape};
+use crate::multibody::{Geometry, Inertia, MultiBody, Shape};
 use crate::se3::{rotation_about_axis, Pose};
 use crate::step::{step_into, InputError, Inputs, StepReport};
 use crate::world::{ArticulationModel, Model, ModelError, State, StepOptions};
@@ -61,17 +61,7 @@ pub struct InclineResult {
 }
 
 fn rigid(name: &str, shape: Shape, inertia: Inertia, material: &str) -> MultiBody {
-    MultiBody::new(
-        name,
-        vec![Body {
-            name: name.into(),
-            parent: None,
-            joint: Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() },
-            inertia,
-            geometries: vec![Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: material.into() }],
-        }],
-    )
-    .expect("a single body is a valid tree")
+    MultiBody::single(name, inertia, vec![Geometry { name: format!("{name}_shape"), shape, pose: Pose::identity(), material: material.into() }])
 }
 
 impl Incline {
