@@ -181,7 +181,8 @@ pub enum ModelError {
 /// Everything that is simulated, fixed while stepping.
 #[derive(Clone, Debug)]
 pub struct Model {
-    /// The articulations, in a fixed order.
+    /// The articulations, in a fixed order; not to be changed after [`Model::new`], which builds
+    /// their collision shapes.
     pub articulations: Vec<ArticulationModel>,
     /// Step settings.
     pub options: StepOptions,
