@@ -5,11 +5,11 @@
 //! Generalised velocities: for a free root, first its twist in its own frame as
 //! `(linear; angular)` (Pinocchio's free-flyer convention), then the joint rates in dof order.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn, Matrix6, Vector3, Vector6};
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn, Vector3, Vector6};
 
 use crate::multibody::{JointKind, MultiBody};
 use crate::se3::{rotation_about_axis, Pose};
-use crate::spatial::{cross_force, cross_motion, join, spatial_inertia, split, Transform};
+use crate::spatial::{cross_force, cross_motion, join, spatial_inertia, split, BodyInertia, Transform};
 
 /// How the root body is attached to the world.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,7 +63,7 @@ pub struct DynamicsScratch {
     velocity: Vec<Vector6<f64>>,
     acceleration: Vec<Vector6<f64>>,
     force: Vec<Vector6<f64>>,
-    composite: Vec<Matrix6<f64>>,
+    composite: Vec<BodyInertia>,
 }
 
 impl DynamicsScratch {
@@ -175,18 +175,17 @@ pub fn mass_matrix_into(model: &MultiBody, base: Base, q: &[f64], scratch: &mut 
     scratch.update_transforms(model, q);
     let DynamicsScratch { transforms: x, composite, .. } = scratch;
     composite.clear();
-    composite.extend(model.bodies().iter().map(|b| spatial_inertia(&b.inertia)));
+    composite.extend(model.bodies().iter().map(|b| BodyInertia::of(&b.inertia)));
     for i in (1..n).rev() {
         let p = model.bodies()[i].parent.expect("non-root bodies have parents");
-        let xm = x[i].matrix();
-        let add = xm.transpose() * composite[i] * xm;
+        let add = composite[i].to_parent(&x[i]);
         composite[p] += add;
     }
     h.fill(0.0);
     for (i, body_composite) in composite.iter().enumerate().skip(1) {
         let Some((di, si)) = motion_subspace(model, i) else { continue };
         let row = nb + di;
-        let mut f = body_composite * si;
+        let mut f = body_composite.apply(&si);
         h[(row, row)] = si.dot(&f);
         let mut j = i;
         while let Some(p) = model.bodies()[j].parent {
@@ -207,7 +206,7 @@ pub fn mass_matrix_into(model: &MultiBody, base: Base, q: &[f64], scratch: &mut 
     }
     if base == Base::Free {
         // Reorder the root's composite inertia to the (linear; angular) velocity layout.
-        let c = &composite[0];
+        let c = composite[0].matrix();
         let perm = [3, 4, 5, 0, 1, 2];
         for r in 0..6 {
             for k in 0..6 {

@@ -89,3 +89,88 @@ pub fn spatial_inertia(inertia: &Inertia) -> Matrix6<f64> {
     i.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * m));
     i
 }
+
+/// A rigid body's spatial inertia by its parameters about a frame's origin: mass `m`, first
+/// moment `h = m c` and rotational inertia `Ī` about the origin — the matrix
+/// `[[Ī, h×], [−h×, m 1]]` of [`spatial_inertia`] in ten numbers. Moving it to a parent frame
+/// and applying it cost a few 3 × 3 products, where the 6 × 6 form costs two 6 × 6 products
+/// (the composite-inertia update of the mass matrix; MuJoCo's `mj_crb` keeps inertias this way).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyInertia {
+    /// Mass, kg.
+    pub mass: f64,
+    /// First moment `m c`, kg·m.
+    pub moment: Vector3<f64>,
+    /// Rotational inertia about the origin, kg·m².
+    pub rotational: Matrix3<f64>,
+}
+
+impl BodyInertia {
+    /// The inertia of `inertia` about its body's origin.
+    pub fn of(inertia: &Inertia) -> BodyInertia {
+        let c = skew(&inertia.com);
+        BodyInertia { mass: inertia.mass, moment: inertia.com * inertia.mass, rotational: inertia.inertia - c * c * inertia.mass }
+    }
+
+    /// The same inertia about the parent frame of `x` (the child's transform), parent axes:
+    /// `Xᵀ I X`.
+    pub fn to_parent(&self, x: &Transform) -> BodyInertia {
+        let rot = x.e.transpose();
+        let h = rot * self.moment;
+        let i = rot * self.rotational * x.e;
+        let (r, hr) = (skew(&x.r), skew(&h));
+        let moment = h + x.r * self.mass;
+        // Moving the origin by r: Ī_O = Ī_P − r× h× − h× r× − m r× r×.
+        let rotational = i - r * hr - hr * r - r * r * self.mass;
+        BodyInertia { mass: self.mass, moment, rotational }
+    }
+
+    /// `I s` for a motion `s = (ω; v)`: the momentum `(Ī ω + h × v; m v − h × ω)`.
+    pub fn apply(&self, s: &Vector6<f64>) -> Vector6<f64> {
+        let (w, v) = split(s);
+        join(self.rotational * w + self.moment.cross(&v), v * self.mass - self.moment.cross(&w))
+    }
+
+    /// The 6 × 6 matrix.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let h = skew(&self.moment);
+        let mut i = Matrix6::zeros();
+        i.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotational);
+        i.fixed_view_mut::<3, 3>(0, 3).copy_from(&h);
+        i.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-h));
+        i.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * self.mass));
+        i
+    }
+}
+
+impl std::ops::AddAssign for BodyInertia {
+    fn add_assign(&mut self, other: BodyInertia) {
+        self.mass += other.mass;
+        self.moment += other.moment;
+        self.rotational += other.rotational;
+    }
+}
+
+#[cfg(test)]
+mod body_inertia_tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn parameters_transform_as_the_six_by_six_matrix() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for _ in 0..100 {
+            let a = Matrix3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            let inertia =
+                Inertia { mass: rng.random_range(0.1..2.0), com: Vector3::from_fn(|_, _| rng.random_range(-0.1..0.1)), inertia: a * a.transpose() * 1e-3 };
+            let pose = Pose::from_xyz_rpy(Vector3::from_fn(|_, _| rng.random_range(-0.2..0.2)), Vector3::from_fn(|_, _| rng.random_range(-3.0..3.0)));
+            let x = Transform::from_pose(&pose);
+            let b = BodyInertia::of(&inertia);
+            assert!((b.matrix() - spatial_inertia(&inertia)).norm() < 1e-15);
+            let expected = x.matrix().transpose() * spatial_inertia(&inertia) * x.matrix();
+            assert!((b.to_parent(&x).matrix() - expected).norm() < 1e-13 * expected.norm());
+            let s = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            assert!((b.apply(&s) - spatial_inertia(&inertia) * s).norm() < 1e-14);
+        }
+    }
+}
