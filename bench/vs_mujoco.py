@@ -8,6 +8,9 @@ Scenes (see bench/README.md for how they are matched and what differs):
   pads off), so both engines integrate the same 26-DOF tree.
 - ``grasp-rigid``: the same hand, bone capsules only, closes on a 0.3 kg steel cylinder lying on
   two supports, lifts it 5 cm and holds it; the hold is timed.
+- ``grasp-soft-vs-flex``: the same grasp with the padded hand: Prehensa's 17 FEM pads against the
+  same tetrahedra as MuJoCo volumetric flexes (``flexcomp dim="3"``, same E and ν, the nodes
+  Prehensa fixes to the bone pinned to the phalanx), under MuJoCo's ``discrete`` integrator.
 
 Both engines step at 1 ms with the same bodies, inertias, capsules, friction (skin–steel 0.6) and
 gains: Prehensa's designed joint PD (Table III.4 rule) becomes MuJoCo ``position`` actuators with
@@ -38,6 +41,7 @@ Usage: python bench/vs_mujoco.py [--steps N] [--repeats R] [--json]
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import math
 import time
@@ -53,12 +57,19 @@ H = 1e-3
 MU = 0.6
 
 #: The largest behaviour difference for which a time ratio is printed: hand-free, the two largest
-#: joint tracking errors within 0.05 rad of each other; grasp-rigid, both engines holding the
+#: joint tracking errors within 0.05 rad of each other; the grasps, both engines holding the
 #: cylinder with a drift in the palm below 5 mm.
 BEHAVIOUR_BOUNDS = {"joint_error_difference_rad": 0.05, "drift_m": 5e-3}
 
 #: MuJoCo's solver settings in the two runs.
-MUJOCO_SETTINGS = {"default": {}, "matched": {"solver": "PGS", "iterations": "200", "tolerance": "1e-6"}}
+MUJOCO_SETTINGS = {"default": {}, "matched": {"solver": "PGS", "iterations": "200", "tolerance": "1e-6"},
+                   "matched_flex": {"solver": "CG", "iterations": "200", "tolerance": "1e-6"}}
+
+#: The MuJoCo pads' density (soft tissue, docs/hand-model.md) and their elasticity damping
+#: (MuJoCo's stiffness-proportional coefficient, in s): Prehensa's pads are quasi-static, so the
+#: flexes get just enough damping not to ring.
+PAD_DENSITY = 1100.0
+PAD_DAMPING = 0.002
 
 
 def rotation_rpy(r: float, p: float, y: float) -> np.ndarray:
@@ -81,16 +92,44 @@ def quat(rotation: np.ndarray) -> np.ndarray:
     return q
 
 
-def mujoco_model(hand: prehensa.Hand, palm: np.ndarray, extra: str = "", settings: str = "default") -> mujoco.MjModel:
-    """The hand's MJCF with a free palm welded to a mocap target and PD position actuators."""
+def pad_flexes(root: ET.Element, hand: prehensa.Hand) -> None:
+    """Each pad of `hand` as a volumetric MuJoCo flex in its phalanx's body: the same tetrahedra
+    (nodes in the link frame), the nodes Prehensa fixes to the bone pinned to the body, the same
+    Young's modulus and Poisson ratio (linear elasticity), soft-tissue density. Contact bits keep
+    the flexes off the hand's capsules and off each other (Prehensa's pads touch the other
+    articulations' shapes; pad against pad does not arise in this grasp), on the object."""
+    bodies = {b.get("name"): b for b in root.iter("body")}
+    for pad in hand.pads():
+        mesh = pad["mesh"]
+        flex = ET.SubElement(bodies[pad["link"]], "flexcomp", name=pad["name"], type="direct", dim="3",
+                             mass=str(PAD_DENSITY * mesh.volume), radius="0.0002",
+                             point=" ".join(f"{x:.9g}" for x in mesh.nodes.ravel()),
+                             element=" ".join(str(i) for i in mesh.tets.ravel()))
+        ET.SubElement(flex, "pin", id=" ".join(str(i) for i in pad["fixed"]))
+        ET.SubElement(flex, "elasticity", young=str(pad["young"]), poisson=str(pad["poisson"]), damping=str(PAD_DAMPING))
+        ET.SubElement(flex, "contact", contype="2", conaffinity="4", condim="3", friction=f"{MU} 0.005 0.0001",
+                      solref="0.004 1", selfcollide="none")
+
+
+def mujoco_model(hand: prehensa.Hand, palm: np.ndarray, extra: str = "", settings: str = "default", flexes: bool = False) -> mujoco.MjModel:
+    """The hand's MJCF with a free palm welded to a mocap target and PD position actuators; with
+    `flexes`, the pads as flexes (`pad_flexes`) and MuJoCo's `discrete` integrator, the one that
+    integrates flex elasticity implicitly (MuJoCo 4 refuses it under `implicitfast`)."""
     gains = hand.coupling_gains(H)
     root = ET.fromstring(hand.to_mjcf())
     option = root.find("option")
-    for key, value in MUJOCO_SETTINGS[settings].items():
+    # MuJoCo's discrete integrator refuses PGS with flexes: the matched budget there is CG's.
+    for key, value in MUJOCO_SETTINGS["matched_flex" if flexes and settings == "matched" else settings].items():
         option.set(key, value)
     option.set("timestep", str(H))
     option.set("cone", "elliptic")
-    option.set("integrator", "implicitfast")
+    option.set("integrator", "discrete" if flexes else "implicitfast")
+    if flexes:
+        pad_flexes(root, hand)
+        # MuJoCo's effective-metric solve fails on some steps of this scene (its warning
+        # "flex stiffness is too ill-conditioned"); auto-reset would then silently restart the
+        # scene, so it is off and the failures are counted instead (`mujoco_failed_solves`).
+        ET.SubElement(option, "flag", autoreset="disable")
     world = root.find("worldbody")
     body = world.find("body")
     body.set("pos", " ".join(map(str, palm[:3, 3])))
@@ -138,23 +177,34 @@ def timed(fn, steps: int, warmup: int) -> np.ndarray:
     return np.asarray(times)
 
 
-def mujoco_state(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
-    """d's full physics state (what a rollout starts from)."""
+def mujoco_state(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """d's full physics state and its solver warm start (what a rollout starts from: without
+    the warm start MuJoCo's first step is a cold solve, which its flex scene cannot converge)."""
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.zeros(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, state, spec)
-    return state
+    return state, d.qacc_warmstart.copy()
 
 
-def mujoco_rollout(m: mujoco.MjModel, d: mujoco.MjData, state: np.ndarray, controls: np.ndarray) -> tuple[float, np.ndarray]:
+def mujoco_rollout(m: mujoco.MjModel, d: mujoco.MjData, start: tuple[np.ndarray, np.ndarray], controls: np.ndarray) -> tuple[float, np.ndarray]:
     """`controls` (n × (nu + 3 + 4): ctrl, mocap position, mocap quaternion) rolled out from
-    `state` in MuJoCo's C loop, one thread; returns seconds per step and the states (n × nstate,
-    time first, then qpos)."""
+    `start` (`mujoco_state`) in MuJoCo's C loop, one thread; returns seconds per step and the
+    states (n × nstate, time first, then qpos)."""
     control_spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS | mujoco.mjtState.mjSTATE_MOCAP_QUAT
     assert controls.shape[1] == mujoco.mj_stateSize(m, control_spec)
+    state, warmstart = start
     t0 = time.perf_counter()
-    states, _ = rollout.rollout(m, d, state[None], controls[None], control_spec=control_spec)
+    states, _ = rollout.rollout(m, d, state[None], controls[None], control_spec=control_spec, initial_warmstart=warmstart[None])
     return (time.perf_counter() - t0) / len(controls), states[0]
+
+
+def mujoco_loop(m: mujoco.MjModel, d: mujoco.MjData, steps: int) -> tuple[float, mujoco.MjData]:
+    """`steps` mj_step calls on a copy of `d` (its controls held); seconds per step and the copy."""
+    run = copy.copy(d)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(m, run)
+    return (time.perf_counter() - t0) / steps, run
 
 
 def mujoco_controls(m: mujoco.MjModel, joints: np.ndarray, palms: np.ndarray) -> np.ndarray:
@@ -273,11 +323,13 @@ def grasp_phases(k: int, g: dict):
     return q, palm
 
 
-def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
+def grasp(hand: prehensa.Hand, steps: int, repeats: int = 5, soft: bool = False) -> dict:
+    """`grasp-rigid` (bone capsules only) or, with `soft`, `grasp-soft-vs-flex` (Prehensa's FEM
+    pads against the same tetrahedra as MuJoCo flexes)."""
     g = grasp_layout(hand)
     across = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # body x along world y
     scene = prehensa.Scene(timestep=H)
-    scene.add_hand(hand, "hand", palm_pose=g["palm"], pads=False)
+    scene.add_hand(hand, "hand", palm_pose=g["palm"], pads=soft)
     scene.add_body("cylinder", shape="cylinder", radius=g["radius"], length=g["length"], mass=0.3, pose=pose(across, g["centre"]))
     for i, (size, at) in enumerate(g["boxes"]):
         scene.add_fixed(f"box{i}", shape="box", size=tuple(size), pose=pose(np.eye(3), at))
@@ -288,7 +340,7 @@ def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
         q, palm = grasp_phases(k, g)
         sim.set_hand_target("hand", palm_pose=palm, joints=q)
         sim.step()
-    engine, start, drift_p, pen_p = [], None, 0.0, 0.0
+    engine, start, drift_p, pen_p, contacts_p = [], None, 0.0, 0.0, 0
 
     def in_palm_p():
         palm = sim.hand_state("hand")["palm_pose"]
@@ -298,7 +350,7 @@ def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
     start = in_palm_p()
 
     def step_prehensa(k):
-        nonlocal drift_p, pen_p
+        nonlocal drift_p, pen_p, contacts_p
         r = sim.step()
         engine.append(sum(t for _, t in r.stages))
         drift_p = max(drift_p, float(np.linalg.norm(in_palm_p() - start)))
@@ -306,18 +358,22 @@ def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
         # The cylinder's own pressing contacts only.
         on_cylinder = np.char.startswith(c["body_a"], "cylinder/") | np.char.startswith(c["body_b"], "cylinder/")
         pen_p = max([pen_p, *(-c["gap"][(c["force"] > 0) & on_cylinder])])
+        contacts_p = int(np.count_nonzero((c["force"] > 0) & on_cylinder))
 
     p_times = timed(step_prehensa, steps, 0)
     lifted_p = sim.body_state("cylinder")["pose"][2, 3] > g["centre"][2] + 0.025
     axial = 0.5 * 0.3 * g["radius"] ** 2
     across_i = 0.3 * (3 * g["radius"] ** 2 + g["length"] ** 2) / 12
+    # With flexes, the object and supports collide with everything (contact bits 7), the hand's
+    # capsules (1) and the flexes (2, affinity 4) not with each other.
+    bits = ' contype="7" conaffinity="7"' if soft else ""
     extra = (f'<body name="cylinder" pos="{g["centre"][0]} {g["centre"][1]} {g["centre"][2]}" quat="{" ".join(map(str, quat(across)))}">'
              f'<freejoint/><inertial pos="0 0 0" mass="0.3" diaginertia="{axial} {across_i} {across_i}"/>'
-             f'<geom type="cylinder" size="{g["radius"]} {0.5 * g["length"]}" quat="0.7071068 0 0.7071068 0" friction="{MU} 0.005 0.0001" solref="0.004 1"/></body>')
+             f'<geom type="cylinder" size="{g["radius"]} {0.5 * g["length"]}" quat="0.7071068 0 0.7071068 0" friction="{MU} 0.005 0.0001" solref="0.004 1"{bits}/></body>')
     for i, (size, at) in enumerate(g["boxes"]):
-        extra += f'<geom name="box{i}" type="box" size="{size[0] / 2} {size[1] / 2} {size[2] / 2}" pos="{at[0]} {at[1]} {at[2]}" friction="{MU} 0.005 0.0001"/>'
+        extra += f'<geom name="box{i}" type="box" size="{size[0] / 2} {size[1] / 2} {size[2] / 2}" pos="{at[0]} {at[1]} {at[2]}" friction="{MU} 0.005 0.0001"{bits}/>'
     def prepared(settings: str):
-        m = mujoco_model(hand, g["palm"], extra, settings)
+        m = mujoco_model(hand, g["palm"], extra, settings, flexes=soft)
         d = mujoco.MjData(m)
         d.qpos[[m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]] = g["open"]
         for k in range(prep):
@@ -329,6 +385,7 @@ def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
 
     m, d = prepared("default")
     cyl_body = m.body("cylinder").id
+    cyl_geom = int(np.flatnonzero(m.geom_bodyid == cyl_body)[0])
     palm_body = m.body("palm").id
 
     def in_palm_m():
@@ -336,16 +393,19 @@ def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
         return r.T @ (d.xpos[cyl_body] - d.xpos[palm_body])
 
     start_m = in_palm_m()
-    drift_m, pen_m = 0.0, 0.0
+    drift_m, pen_m, contacts_m = 0.0, 0.0, 0
 
     def step_mujoco(k):
-        nonlocal drift_m, pen_m
+        nonlocal drift_m, pen_m, contacts_m
         mujoco.mj_step(m, d)
         drift_m = max(drift_m, float(np.linalg.norm(in_palm_m() - start_m)))
-        # The cylinder's own pairs only (the hand's pairs are excluded in the MJCF anyway).
+        # The cylinder's own pairs only (the hand's pairs are excluded in the MJCF anyway; a flex
+        # contact has geom -1 on its flex side).
+        contacts_m = 0
         for c in d.contact[: d.ncon]:
-            if cyl_body in (m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]):
+            if cyl_geom in (c.geom1, c.geom2):
                 pen_m = max(pen_m, float(-c.dist))
+                contacts_m += 1
 
     m_times = timed(step_mujoco, steps, 0)
     lifted_m = d.xpos[cyl_body][2] > g["centre"][2] + 0.025
@@ -354,24 +414,40 @@ def grasp_rigid(hand: prehensa.Hand, steps: int, repeats: int = 5) -> dict:
     q_hold, palm_hold = grasp_phases(prep, g)
     controls = mujoco_controls(m, np.tile(q_hold, (steps, 1)), np.tile(palm_hold, (steps, 1, 1)))
     state, state_matched = mujoco_state(m, d), mujoco_state(matched, dm)
-    p_engine, m_engine, mm_engine = [], [], []
+    p_engine, m_engine, mm_engine, m_engine_held, failed_solves = [], [], [], [], 0
+    cyl_z = 1 + m.jnt_qposadr[m.body_jntadr[cyl_body]] + 2  # in a rollout state: time, then qpos
     for _ in range(repeats):
         t0 = time.perf_counter()
         sim.run("hand", steps)
         p_engine.append((time.perf_counter() - t0) / steps)
-        m_engine.append(mujoco_rollout(m, d, state, controls)[0])
-        mm_engine.append(mujoco_rollout(matched, dm, state_matched, controls)[0])
+        for model, data, start_state, times in ((m, d, state, m_engine), (matched, dm, state_matched, mm_engine)):
+            if soft:
+                # MuJoCo's rollout of the flex scene fails its first solve from a saved state
+                # (the warm start it restores is not enough for the effective-metric solve) and
+                # then times something else; a plain mj_step loop on a copy of the data does
+                # the hold, and at tens of milliseconds a step the loop's Python costs nothing.
+                seconds, final = mujoco_loop(model, data, steps)
+                end_time, end_z = final.time, final.qpos[cyl_z - 1]
+                failed_solves += final.warning[mujoco.mjtWarning.mjWARN_BADQACC].number - data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+            else:
+                seconds, states = mujoco_rollout(model, data, start_state, controls)
+                end_time, end_z = states[-1, 0], states[-1, cyl_z]
+            times.append(seconds)
+            # A run that reset itself (MuJoCo's auto-reset on a bad acceleration) or dropped the
+            # cylinder is not timing the hold.
+            m_engine_held.append(bool(abs(end_time - start_state[0][0] - steps * H) < 0.5 * H and end_z > g["centre"][2] + 0.025))
     lifted_engine = sim.body_state("cylinder")["pose"][2, 3] > g["centre"][2] + 0.025
     entry = {
-        "name": "grasp-rigid",
+        "name": "grasp-soft-vs-flex" if soft else "grasp-rigid",
         "prehensa_engine_median_s": float(np.median(p_engine)), "mujoco_engine_median_s": float(np.median(m_engine)),
         "mujoco_matched_engine_median_s": float(np.median(mm_engine)),
         "prehensa_median_s": float(np.median(p_times)), "mujoco_median_s": float(np.median(m_times)),
         "prehensa_stages_median_s": float(np.median(engine)),
-        "prehensa_held": bool(lifted_p and lifted_engine), "mujoco_held": bool(lifted_m),
+        "prehensa_held": bool(lifted_p and lifted_engine), "mujoco_held": bool(lifted_m and all(m_engine_held)),
         "prehensa_drift_m": drift_p, "mujoco_drift_m": drift_m,
         "prehensa_max_penetration_m": pen_p, "mujoco_max_penetration_m": pen_m,
-        "mujoco_contacts": int(d.ncon),
+        "prehensa_contacts": contacts_p, "mujoco_contacts": contacts_m,
+        "mujoco_failed_solves": int(failed_solves + sum(x.warning[mujoco.mjtWarning.mjWARN_BADQACC].number for x in (d, dm))),
     }
     bound = BEHAVIOUR_BOUNDS["drift_m"]
     agrees = entry["prehensa_held"] and entry["mujoco_held"] and max(drift_p, drift_m) < bound
@@ -385,7 +461,8 @@ def main() -> None:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     hand = prehensa.Hand.default("right")
-    scenes = [hand_free(hand, args.steps, 500, args.repeats), grasp_rigid(hand, args.steps, args.repeats)]
+    scenes = [hand_free(hand, args.steps, 500, args.repeats), grasp(hand, args.steps, args.repeats),
+              grasp(hand, args.steps, args.repeats, soft=True)]
     if args.json:
         print(json.dumps({"scenes": scenes, "mujoco_version": mujoco.__version__, "mujoco_settings": MUJOCO_SETTINGS, "behaviour_bounds": BEHAVIOUR_BOUNDS}, indent=2))
         return

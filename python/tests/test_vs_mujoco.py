@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import pathlib
+import xml.etree.ElementTree as ET
 
 import prehensa
 
@@ -43,9 +44,40 @@ def test_no_ratio_when_the_engines_disagree() -> None:
 
 def test_grasp_rigid_holds_in_both_engines() -> None:
     vs = load()
-    r = vs.grasp_rigid(prehensa.Hand.default("right"), 50, repeats=1)
+    r = vs.grasp(prehensa.Hand.default("right"), 50, repeats=1)
     assert FIELDS <= set(r) and r["behaviour_agrees"]
     assert r["prehensa_held"] and r["mujoco_held"]
     assert r["prehensa_max_penetration_m"] < 1e-5
     assert r["prehensa_drift_m"] < 1e-3
     print(f"\ngrasp-rigid: Prehensa penetration {r['prehensa_max_penetration_m']:.1e} m, MuJoCo {r['mujoco_max_penetration_m']:.1e} m")
+
+
+def test_flex_pads_are_the_hand_pads() -> None:
+    """The `grasp-soft-vs-flex` MuJoCo side carries each pad as a volumetric flex with the same
+    tetrahedra, material and bone-fixed nodes (pinned: no degrees of freedom) as Prehensa's pad."""
+    import mujoco
+
+    vs = load()
+    hand = prehensa.Hand.default("right")
+    pads = hand.pads()
+    m = vs.mujoco_model(hand, vs.grasp_layout(hand)["palm"], flexes=True)
+    assert m.nflex == len(pads) and m.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
+    by_name = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_FLEX, i): i for i in range(m.nflex)}
+    free = 0
+    for pad in pads:
+        i = by_name[pad["name"]]
+        mesh = pad["mesh"]
+        assert m.flex_dim[i] == 3 and m.flex_elemnum[i] == len(mesh.tets) and m.flex_vertnum[i] == len(mesh.nodes)
+        # Pinned vertices sit in the phalanx's own body; the free ones get their own bodies.
+        vertex_bodies = m.flex_vertbodyid[m.flex_vertadr[i]: m.flex_vertadr[i] + m.flex_vertnum[i]]
+        link = m.body(pad["link"]).id
+        assert set(vertex_bodies[pad["fixed"]]) == {link}
+        free += len(mesh.nodes) - len(pad["fixed"])
+    # The 26 hand DOFs and three translations per free pad node.
+    assert m.nv == 26 + 3 * free
+    # The same material, written as MuJoCo's flex elasticity.
+    root = ET.fromstring(hand.to_mjcf())
+    vs.pad_flexes(root, hand)
+    written = {f.get("name"): f.find("elasticity") for f in root.iter("flexcomp")}
+    for pad in pads:
+        assert float(written[pad["name"]].get("young")) == pad["young"] and float(written[pad["name"]].get("poisson")) == pad["poisson"]
