@@ -5,6 +5,7 @@ mod experiment;
 mod export;
 mod hand_args;
 mod plot;
+mod press;
 mod run;
 mod stability;
 
@@ -36,6 +37,8 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Benchmarks (medians over repeated steps).
     Bench(bench::BenchArgs),
+    /// The press brake: air-bending geometry and force, machine files.
+    Press(press::PressArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -55,5 +58,6 @@ fn main() -> anyhow::Result<()> {
         Command::Stability(args) => stability::stability(args),
         Command::Bench(args) => bench::run(args),
         Command::Experiment(args) => experiment::run(args),
+        Command::Press(args) => press::run(args),
     }
 }

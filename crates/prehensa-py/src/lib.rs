@@ -8,6 +8,7 @@ mod experiments;
 mod fem;
 mod gains;
 mod hand;
+mod press;
 mod simulation;
 
 use pyo3::prelude::*;
@@ -36,5 +37,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pinch, m)?)?;
     m.add_function(wrap_pyfunction!(power_grasp, m)?)?;
     m.add_function(wrap_pyfunction!(finger_flexion, m)?)?;
+    m.add_function(wrap_pyfunction!(press::bend_depth, m)?)?;
+    m.add_function(wrap_pyfunction!(press::bend_angle, m)?)?;
+    m.add_function(wrap_pyfunction!(press::bend_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(press::bending_force, m)?)?;
     Ok(())
 }

@@ -199,4 +199,50 @@ impl Reader {
             }
         }
     }
+
+    /// A number within `[min, max]`; `what` says what it is in the message.
+    pub fn number_in(&mut self, table: &Table, prefix: &str, key: &str, min: f64, max: f64, what: &str) -> Option<f64> {
+        let x = self.number(table, prefix, key)?;
+        if (min..=max).contains(&x) {
+            Some(x)
+        } else {
+            self.problem(&Self::path(prefix, key), format!("expected {what} in [{min}, {max}], got {x}"));
+            None
+        }
+    }
+
+    /// A boolean, or `default` when the key is absent.
+    pub fn boolean_or(&mut self, table: &Table, prefix: &str, key: &str, default: bool) -> Option<bool> {
+        match table.get(key) {
+            None => Some(default),
+            Some(Value::Boolean(b)) => Some(*b),
+            Some(other) => {
+                self.problem(&Self::path(prefix, key), format!("expected true or false, got {}", other.type_str()));
+                None
+            }
+        }
+    }
+
+    /// A non-empty array of rows of `N` finite numbers each (a table of measurements).
+    pub fn rows<const N: usize>(&mut self, table: &Table, prefix: &str, key: &str) -> Option<Vec<[f64; N]>> {
+        let field = Self::path(prefix, key);
+        let v = self.get(table, prefix, key)?;
+        let rows: Option<Vec<[f64; N]>> = match v {
+            Value::Array(items) if !items.is_empty() => items
+                .iter()
+                .map(|row| match row {
+                    Value::Array(cells) if cells.len() == N => {
+                        let values: Option<Vec<f64>> = cells.iter().map(Self::as_number).filter(|x| x.is_some_and(f64::is_finite)).collect();
+                        values.filter(|v| v.len() == N).and_then(|v| v.try_into().ok())
+                    }
+                    _ => None,
+                })
+                .collect(),
+            _ => None,
+        };
+        if rows.is_none() {
+            self.problem(&field, format!("expected a non-empty array of rows of {N} finite numbers, got {v}"));
+        }
+        rows
+    }
 }

@@ -1,0 +1,9 @@
+//! The press-brake workstation: the machine (its file, ram, tools and gauges), air bending of
+//! the sheet and the bending cycle.
+
+pub mod axis;
+pub mod bending;
+pub mod gauge;
+pub mod machine;
+pub mod machine_file;
+pub mod ram;

@@ -1,0 +1,54 @@
+"""The press brake: air bending in a V-die (SI units: metres, radians, pascals, newtons).
+
+Mirrors ``prehensa_press::bending`` (geometry in docs/press-brake.md): the punch-tip depth
+below the die-shoulder plane for an included angle, its inverse, and the air-bending force
+``F = 1.42 · Rm · L · t² / V``. Scalars or numpy arrays in; a float or a float64 array out.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Union
+
+import numpy as np
+import numpy.typing as npt
+
+from prehensa import _native
+
+ArrayOrFloat = Union[float, npt.NDArray[np.float64]]
+
+#: The tools' default included angles (rad): an 88° die and punch, common for air bending.
+DEFAULT_TOOL_ANGLE = math.radians(88.0)
+
+
+def _map(fn, values: npt.ArrayLike) -> ArrayOrFloat:
+    array = np.asarray(values, dtype=np.float64)
+    out = np.vectorize(fn, otypes=[np.float64])(array)
+    return float(out) if out.ndim == 0 else out
+
+
+def bend_depth(angle: npt.ArrayLike, *, die_opening: float, thickness: float, inner_radius: float, shoulder_radius: float = 0.0,
+               die_angle: float = DEFAULT_TOOL_ANGLE, punch_angle: float = DEFAULT_TOOL_ANGLE) -> ArrayOrFloat:
+    """Punch-tip depth (m) below the die-shoulder plane that bends the sheet to the included
+    ``angle`` (rad; π is flat, where the depth is ``-thickness``). Raises ``ValueError`` outside
+    the reachable angles (the tools' angles, the bend's arc reaching the shoulders)."""
+    return _map(lambda a: _native._bend_depth(die_opening, thickness, inner_radius, a, shoulder_radius, die_angle, punch_angle), angle)
+
+
+def bend_angle(depth: npt.ArrayLike, *, die_opening: float, thickness: float, inner_radius: float, shoulder_radius: float = 0.0,
+               die_angle: float = DEFAULT_TOOL_ANGLE, punch_angle: float = DEFAULT_TOOL_ANGLE) -> ArrayOrFloat:
+    """The included angle (rad) the sheet takes with the punch tip ``depth`` (m) below the
+    die-shoulder plane; the inverse of :func:`bend_depth`."""
+    return _map(lambda d: _native._bend_angle(die_opening, thickness, inner_radius, d, shoulder_radius, die_angle, punch_angle), depth)
+
+
+def bend_limits(*, die_opening: float, thickness: float, inner_radius: float, shoulder_radius: float = 0.0,
+                die_angle: float = DEFAULT_TOOL_ANGLE, punch_angle: float = DEFAULT_TOOL_ANGLE) -> tuple[float, float, str]:
+    """The smallest reachable included angle (rad), the depth there (m) and what limits it."""
+    return _native._bend_limits(die_opening, thickness, inner_radius, shoulder_radius, die_angle, punch_angle)
+
+
+def bending_force(uts: npt.ArrayLike, length: float, thickness: float, die_opening: float) -> ArrayOrFloat:
+    """Air-bending force (N) for a bend of ``length`` (m) in a sheet of ultimate tensile strength
+    ``uts`` (Pa) and ``thickness`` (m) over a die opening ``die_opening`` (m)."""
+    return _map(lambda r: _native._bending_force(r, length, thickness, die_opening), uts)

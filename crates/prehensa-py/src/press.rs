@@ -1,0 +1,47 @@
+//! The press brake's air-bending geometry and force (`prehensa.press`).
+
+use prehensa_press::bending::{bending_force as force, BendGeometry};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+fn geometry(die_opening: f64, thickness: f64, inner_radius: f64, shoulder_radius: f64, die_angle: f64, punch_angle: f64) -> BendGeometry {
+    BendGeometry { die_opening, shoulder_radius, die_angle, punch_angle, thickness, inner_radius }
+}
+
+/// Punch-tip depth below the die-shoulder plane (m) for the included angle `angle` (rad).
+#[pyfunction]
+#[pyo3(name = "_bend_depth")]
+pub fn bend_depth(die_opening: f64, thickness: f64, inner_radius: f64, angle: f64, shoulder_radius: f64, die_angle: f64, punch_angle: f64) -> PyResult<f64> {
+    geometry(die_opening, thickness, inner_radius, shoulder_radius, die_angle, punch_angle).depth(angle).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The included angle (rad) for a punch-tip depth `depth` (m) below the die-shoulder plane.
+#[pyfunction]
+#[pyo3(name = "_bend_angle")]
+pub fn bend_angle(die_opening: f64, thickness: f64, inner_radius: f64, depth: f64, shoulder_radius: f64, die_angle: f64, punch_angle: f64) -> PyResult<f64> {
+    geometry(die_opening, thickness, inner_radius, shoulder_radius, die_angle, punch_angle).angle(depth).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The reachable range: (smallest included angle rad, largest depth m, what limits it).
+#[pyfunction]
+#[pyo3(name = "_bend_limits")]
+pub fn bend_limits(
+    die_opening: f64,
+    thickness: f64,
+    inner_radius: f64,
+    shoulder_radius: f64,
+    die_angle: f64,
+    punch_angle: f64,
+) -> PyResult<(f64, f64, String)> {
+    let g = geometry(die_opening, thickness, inner_radius, shoulder_radius, die_angle, punch_angle);
+    g.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let (angle, why) = g.smallest_angle();
+    Ok((angle, g.depth_range().1, why.to_string()))
+}
+
+/// Air-bending force (N): F = 1.42 · Rm · L · t² / V.
+#[pyfunction]
+#[pyo3(name = "_bending_force")]
+pub fn bending_force(uts: f64, length: f64, thickness: f64, die_opening: f64) -> PyResult<f64> {
+    force(uts, length, thickness, die_opening).map_err(|e| PyValueError::new_err(e.to_string()))
+}

@@ -1,0 +1,62 @@
+"""Air bending (``prehensa.press``) against an independent construction: for a flange rise θ,
+the punch tip's depth is found by root-finding where the sheet's outer surface — offset t from
+an inner arc of radius ri under the tip — is tangent to the die's shoulder circle (point-line
+distances with SciPy's brentq, not the closed form the library uses), and against the
+published force formula worked by hand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from prehensa import press
+
+V, T, RI = 0.016, 0.002, 0.0025
+
+
+def constructed_depth(theta: float, shoulder: float) -> float:
+    """Tip depth below the shoulder plane with the outer flange surface tangent to the shoulder."""
+    shoulder_centre = np.array([V / 2, -shoulder])
+    u = np.array([math.cos(theta), math.sin(theta)])  # along the right flange
+    normal = np.array([u[1], -u[0]])  # towards the die
+
+    def gap(depth: float) -> float:
+        centre = np.array([0.0, -depth + RI])  # arc centre ri above the tip
+        # Outer surface: the line through the outer arc's tangent point along u.
+        on_line = centre + (RI + T) * normal
+        signed = float(np.dot(shoulder_centre - on_line, normal))
+        return signed - shoulder  # zero when the shoulder circle touches the line from outside
+
+    return brentq(gap, -0.05, 0.05, xtol=1e-15)
+
+
+@pytest.mark.parametrize("shoulder", [0.0, 0.001, 0.002])
+def test_depth_matches_the_tangency_construction(shoulder: float) -> None:
+    angles = np.radians(np.linspace(90.0, 179.0, 40))
+    depths = press.bend_depth(angles, die_opening=V, thickness=T, inner_radius=RI, shoulder_radius=shoulder)
+    for angle, depth in zip(angles, depths):
+        expected = constructed_depth((math.pi - angle) / 2, shoulder)
+        assert abs(depth - expected) < 1e-12, (math.degrees(angle), depth, expected)
+    back = press.bend_angle(depths, die_opening=V, thickness=T, inner_radius=RI, shoulder_radius=shoulder)
+    np.testing.assert_allclose(back, angles, atol=1e-9)
+
+
+def test_limits_and_errors() -> None:
+    assert press.bend_depth(math.pi, die_opening=V, thickness=T, inner_radius=RI) == pytest.approx(-T, abs=1e-15)
+    smallest, deepest, why = press.bend_limits(die_opening=V, thickness=T, inner_radius=RI)
+    assert smallest == pytest.approx(math.radians(88.0)) and "bottoms out" in why
+    assert press.bend_angle(deepest, die_opening=V, thickness=T, inner_radius=RI) == pytest.approx(smallest, abs=1e-9)
+    with pytest.raises(ValueError, match="outside the reachable"):
+        press.bend_depth(math.radians(60.0), die_opening=V, thickness=T, inner_radius=RI)
+    with pytest.raises(ValueError, match="thickness"):
+        press.bend_depth(math.radians(90.0), die_opening=V, thickness=-1.0, inner_radius=RI)
+
+
+def test_bending_force_by_hand() -> None:
+    # 1.42 · 420 MPa · 1 m · (3 mm)² / 24 mm = 223.65 kN; arrays map element-wise.
+    assert press.bending_force(420e6, 1.0, 0.003, 0.024) == pytest.approx(223_650.0, rel=1e-12)
+    forces = press.bending_force(np.array([300e6, 420e6]), 2.0, 0.002, 0.016)
+    np.testing.assert_allclose(forces, 1.42 * np.array([300e6, 420e6]) * 2.0 * 0.002**2 / 0.016, rtol=1e-12)
