@@ -78,6 +78,37 @@ pub struct SceneFixed {
     pub material: String,
 }
 
+/// A rigid assembly moved by its caller (a press ram with its punch, a back gauge's fingers):
+/// infinitely massive to what it pushes, its pose and twist set before each step
+/// ([`crate::simulation::Simulation::set_kinematic`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneKinematic {
+    /// Name, unique in the scene.
+    pub name: String,
+    /// Its shapes, placed in its frame.
+    pub geometries: Vec<prehensa_sim::Geometry>,
+    /// Its initial pose in the world.
+    pub pose: Pose,
+}
+
+/// A free articulated object (a sheet with hinges at its bend lines): a tree with a free root
+/// whose joints are driven towards targets by implicit springs
+/// ([`crate::simulation::Simulation::set_joint_targets`]); held at their initial angles until told.
+#[derive(Clone, Debug)]
+pub struct SceneArticulated {
+    /// Name, unique in the scene.
+    pub name: String,
+    /// The tree (its root becomes free).
+    pub body: prehensa_sim::MultiBody,
+    /// Initial root pose in the world.
+    pub pose: Pose,
+    /// Initial joint angles, rad.
+    pub q: Vec<f64>,
+    /// Joint spring stiffness (N·m/rad) and damping (N·m·s/rad) of the drives, per joint.
+    pub stiffness: Vec<f64>,
+    pub damping: Vec<f64>,
+}
+
 /// A 6-DOF device (a haptic arm) driving a body through the 6D coupling.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeviceCoupling {
@@ -132,6 +163,10 @@ pub struct Scene {
     pub bodies: Vec<SceneBody>,
     /// Fixed shapes.
     pub fixed: Vec<SceneFixed>,
+    /// Assemblies moved by the caller.
+    pub kinematic: Vec<SceneKinematic>,
+    /// Free articulated objects.
+    pub articulated: Vec<SceneArticulated>,
     /// Friction coefficients by material pair (the bundled table, with the file's entries).
     pub friction: FrictionTable,
     /// Generalised speed (m/s, rad/s) above which a step counts as a runaway and is rolled back.
@@ -146,6 +181,8 @@ impl Default for Scene {
             hands: Vec::new(),
             bodies: Vec::new(),
             fixed: Vec::new(),
+            kinematic: Vec::new(),
+            articulated: Vec::new(),
             friction: crate::friction::with_skin(),
             max_speed: 1e4,
         }
@@ -195,6 +232,16 @@ impl Scene {
     /// Adds a fixed shape.
     pub fn add_fixed(&mut self, fixed: SceneFixed) {
         self.fixed.push(fixed);
+    }
+
+    /// Adds an assembly moved by the caller.
+    pub fn add_kinematic(&mut self, kinematic: SceneKinematic) {
+        self.kinematic.push(kinematic);
+    }
+
+    /// Adds a free articulated object.
+    pub fn add_articulated(&mut self, articulated: SceneArticulated) {
+        self.articulated.push(articulated);
     }
 
     /// Adds a free rigid body.

@@ -85,12 +85,26 @@ struct SimBody {
     saturated: bool,
 }
 
+/// A free articulated object being simulated, with its joint drives.
+struct SimArticulated {
+    name: String,
+    articulation: usize,
+    initial: Vec<f64>,
+    targets: Vec<f64>,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+}
+
 /// A scene being simulated.
 pub struct Simulation {
     model: Model,
     state: State,
     hands: Vec<SimHand>,
     bodies: Vec<SimBody>,
+    /// The free articulated objects and their joint drives.
+    articulated: Vec<SimArticulated>,
+    /// The caller-moved assemblies: (name, articulation).
+    kinematic: Vec<(String, usize)>,
     /// One actuation per articulation, refilled every step.
     actuation: Vec<Actuation>,
 }
@@ -163,6 +177,33 @@ impl Simulation {
                 saturated: false,
             });
         }
+        let mut articulated = Vec::new();
+        for o in &scene.articulated {
+            let n = o.body.dof();
+            if o.q.len() != n || o.stiffness.len() != n || o.damping.len() != n {
+                return Err(SimulationError::BadTarget { name: o.name.clone(), what: format!("expected {n} initial angles, stiffnesses and dampings") });
+            }
+            if !o.stiffness.iter().chain(&o.damping).all(|x| *x >= 0.0 && x.is_finite()) {
+                return Err(SimulationError::BadTarget { name: o.name.clone(), what: "expected finite stiffnesses and dampings ≥ 0".into() });
+            }
+            articulations.push(ArticulationModel { name: o.name.clone(), body: o.body.clone(), base: Base::Free, joint_damping: vec![0.0; n] });
+            poses.push(o.pose);
+            articulated.push(SimArticulated {
+                name: o.name.clone(),
+                articulation: articulations.len() - 1,
+                initial: o.q.clone(),
+                targets: o.q.clone(),
+                stiffness: o.stiffness.clone(),
+                damping: o.damping.clone(),
+            });
+        }
+        let mut kinematic = Vec::new();
+        for k in &scene.kinematic {
+            let body = MultiBody::single(&k.name, Inertia::zero(), k.geometries.clone());
+            articulations.push(ArticulationModel { name: k.name.clone(), body, base: Base::Fixed, joint_damping: vec![] });
+            poses.push(k.pose);
+            kinematic.push((k.name.clone(), articulations.len() - 1));
+        }
         if !scene.fixed.is_empty() {
             // Every fixed shape on one welded body.
             let geometries =
@@ -194,9 +235,12 @@ impl Simulation {
                 model.add_pad(pad)?;
             }
         }
-        let state = State::new(&model, &poses);
+        let mut state = State::new(&model, &poses);
+        for o in &articulated {
+            state.articulations[o.articulation].q.copy_from_slice(&o.initial);
+        }
         let actuation = model.articulations.iter().map(|a| Actuation::zero(a.nv())).collect();
-        Ok(Simulation { model, state, hands, bodies, actuation })
+        Ok(Simulation { model, state, hands, bodies, articulated, kinematic, actuation })
     }
 
     fn hand_index(&self, name: &str) -> Result<usize, SimulationError> {
@@ -213,6 +257,64 @@ impl Simulation {
             name: name.into(),
             have: self.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", "),
         })
+    }
+
+    fn articulated_index(&self, name: &str) -> Result<usize, SimulationError> {
+        self.articulated.iter().position(|o| o.name == name).ok_or_else(|| SimulationError::UnknownName {
+            kind: "articulated object",
+            name: name.into(),
+            have: self.articulated.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// Sets the joint targets (rad) of an articulated object's drives, and their stiffness
+    /// (N·m/rad) and damping (N·m·s/rad) when given.
+    pub fn set_joint_targets(&mut self, name: &str, targets: &[f64], stiffness: Option<&[f64]>, damping: Option<&[f64]>) -> Result<(), SimulationError> {
+        let i = self.articulated_index(name)?;
+        let o = &mut self.articulated[i];
+        let n = o.targets.len();
+        let fits = |v: &[f64], low: f64| v.len() == n && v.iter().all(|x| x.is_finite() && *x >= low);
+        if !fits(targets, f64::NEG_INFINITY) || stiffness.is_some_and(|k| !fits(k, 0.0)) || damping.is_some_and(|b| !fits(b, 0.0)) {
+            return Err(SimulationError::BadTarget { name: name.into(), what: format!("expected {n} finite targets (and stiffnesses, dampings ≥ 0)") });
+        }
+        o.targets.copy_from_slice(targets);
+        if let Some(k) = stiffness {
+            o.stiffness.copy_from_slice(k);
+        }
+        if let Some(b) = damping {
+            o.damping.copy_from_slice(b);
+        }
+        Ok(())
+    }
+
+    /// An articulated object's root pose, joint angles (rad) and generalised velocity (root
+    /// twist in the root frame, then joint rates).
+    pub fn articulated_state(&self, name: &str) -> Result<(Pose, &[f64], &[f64]), SimulationError> {
+        let st = &self.state.articulations[self.articulated[self.articulated_index(name)?].articulation];
+        Ok((st.base_pose, &st.q, st.v.as_slice()))
+    }
+
+    /// Places a caller-moved assembly for the coming step: its pose now and its world twist
+    /// `(linear velocity of its origin; angular velocity)` over the step. A driver moves the
+    /// pose on by the twist after the step (or sets the next pose of its own motion law).
+    pub fn set_kinematic(&mut self, name: &str, pose: Pose, twist: Vector6<f64>) -> Result<(), SimulationError> {
+        let a = self.kinematic.iter().find(|(n, _)| n == name).map(|(_, a)| *a).ok_or_else(|| SimulationError::UnknownName {
+            kind: "kinematic assembly",
+            name: name.into(),
+            have: self.kinematic.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
+        })?;
+        if !(pose.to_matrix().iter().all(|x| x.is_finite()) && twist.iter().all(|x| x.is_finite())) {
+            return Err(SimulationError::BadTarget { name: name.into(), what: "expected a finite pose and twist".into() });
+        }
+        let st = &mut self.state.articulations[a];
+        st.base_pose = pose;
+        st.kinematic_twist = twist;
+        Ok(())
+    }
+
+    /// The pose of a caller-moved assembly.
+    pub fn kinematic_pose(&self, name: &str) -> Option<Pose> {
+        self.kinematic.iter().find(|(n, _)| n == name).map(|(_, a)| self.state.articulations[*a].base_pose)
     }
 
     /// The engine model.
@@ -327,6 +429,16 @@ impl Simulation {
         for hand in &mut self.hands {
             let st = &self.state.articulations[hand.articulation];
             hand.palm_wrench = hand.controller.actuation_into(&hand.hand, st, &hand.target, h, &mut self.actuation[hand.articulation]);
+        }
+        for o in &self.articulated {
+            let st = &self.state.articulations[o.articulation];
+            let act = &mut self.actuation[o.articulation];
+            act.clear();
+            for j in 0..o.targets.len() {
+                act.force[6 + j] = o.stiffness[j] * (o.targets[j] - st.q[j]);
+                act.stiffness[(6 + j, 6 + j)] = o.stiffness[j];
+                act.damping[(6 + j, 6 + j)] = o.damping[j];
+            }
         }
         for body in &mut self.bodies {
             let Some(device) = &body.device else { continue };

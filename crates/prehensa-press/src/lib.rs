@@ -3,7 +3,10 @@
 
 pub mod axis;
 pub mod bending;
+pub mod cycle;
 pub mod gauge;
 pub mod machine;
 pub mod machine_file;
 pub mod ram;
+pub mod sheet;
+pub mod workstation;

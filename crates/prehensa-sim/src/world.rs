@@ -1,7 +1,7 @@
 //! The simulated world: an immutable `Model` (what is simulated) and a mutable `State` (where it
 //! is now). Many states may share one model.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 use crate::collision::narrow::PadSurface;
 use crate::collision::rigid::ParryShape;
@@ -328,17 +328,23 @@ pub struct ArticulationState {
     pub q: Vec<f64>,
     /// Generalised velocity: root twist `(linear; angular)` in the root frame (free base), then joint rates.
     pub v: DVector<f64>,
+    /// For an articulation without degrees of freedom, moved by the caller (a press ram, a back
+    /// gauge): the world velocity `(linear velocity of the root origin; angular velocity)` of its
+    /// root this step, m/s and rad/s. Contacts feel it as a known velocity of an infinitely
+    /// massive body; zero for a fixed one. Unused when the articulation has degrees of freedom.
+    pub kinematic_twist: Vector6<f64>,
 }
 
 impl Clone for ArticulationState {
     fn clone(&self) -> Self {
-        ArticulationState { base_pose: self.base_pose, q: self.q.clone(), v: self.v.clone() }
+        ArticulationState { base_pose: self.base_pose, q: self.q.clone(), v: self.v.clone(), kinematic_twist: self.kinematic_twist }
     }
 
     /// Copies into the existing buffers (the step keeps its last good state this way, without
     /// allocating).
     fn clone_from(&mut self, source: &Self) {
         self.base_pose = source.base_pose;
+        self.kinematic_twist = source.kinematic_twist;
         self.q.clone_from(&source.q);
         if self.v.len() == source.v.len() {
             self.v.copy_from(&source.v);
@@ -389,6 +395,7 @@ impl State {
                 base_pose: base_poses.get(i).copied().unwrap_or_default(),
                 q: a.body.joint_limits().iter().map(|(lo, hi)| 0.0_f64.clamp(*lo, *hi)).collect(),
                 v: DVector::zeros(a.nv()),
+                kinematic_twist: Vector6::zeros(),
             })
             .collect();
         let pads = model

@@ -204,9 +204,16 @@ pub(crate) fn stage(model: &Model, state: &mut State) {
         let f = frame(c);
         let block = &mut aw.blocks[i];
         block.sides = 0;
+        // A side without degrees of freedom moves only as its caller moves it (a press ram): its
+        // point's velocity is known, a term of the relative velocity that no impulse changes.
+        let mut kinematic = Vector3::zeros();
         for (side, sign, point) in [(c.a, 1.0, &c.point_a), (c.b, -1.0, &c.point_b)] {
             let nv = model.articulations[side.0].nv();
             if nv == 0 {
+                let st = &articulations[side.0];
+                let twist = &st.kinematic_twist;
+                let (linear, angular) = (twist.fixed_rows::<3>(0).into_owned(), twist.fixed_rows::<3>(3).into_owned());
+                kinematic += f.transpose() * (linear + angular.cross(&(point - st.base_pose.translation))) * sign;
                 continue;
             }
             let m = match aw.maps[..aw.live_maps].iter().position(|m| m.key == side) {
@@ -245,7 +252,7 @@ pub(crate) fn stage(model: &Model, state: &mut State) {
             }
         }
         let mut w = Matrix3::zeros();
-        let mut sliding_speed = Vector3::<f64>::zeros();
+        let mut sliding_speed = kinematic;
         for p in block.parts() {
             let nv = model.articulations[p.articulation].nv();
             let v = &articulations[p.articulation].v;
@@ -258,7 +265,7 @@ pub(crate) fn stage(model: &Model, state: &mut State) {
                 }
             }
         }
-        let mut offset = Vector3::zeros();
+        let mut offset = kinematic;
         let mut pad_self = Matrix3::zeros();
         for (pad, k, sign) in c.pad_ends() {
             let pm = &model.pads[pad];

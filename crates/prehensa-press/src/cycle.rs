@@ -1,0 +1,253 @@
+//! The bending cycle of one part on the press: per bend of its programme, the back gauge moves
+//! to the bend's position, the operator places the sheet and presses the pedal, the ram makes
+//! its stroke, and the sheet's hinge under the punch folds as the air-bending geometry of the
+//! punch's depth says; then the next bend.
+//!
+//! The machine drives what it drives (ram and gauges, prescribed through the step as infinitely
+//! massive assemblies); everything else — the sheet resting on the die, pushed against the
+//! gauges, its flanges rising against the hands — comes out of the contact solve. The fold only
+//! grows while the punch is in the sheet (the bend is plastic) and a bend is made on the hinge
+//! nearest the punch line, its distance to the line recorded as the bend's position error.
+
+use std::f64::consts::PI;
+
+use prehensa_hand::simulation::{Simulation, SimulationError};
+use prehensa_sim::kinematics::forward_kinematics;
+use prehensa_sim::step::StepReport;
+use prehensa_sim::Pose;
+
+use crate::gauge::{GaugeController, GaugeRangeError};
+use crate::machine::Machine;
+use crate::ram::{RamCommand, RamController, RamPhase, Stroke};
+use crate::sheet::Part;
+use crate::workstation::{gauge_pose, ram_pose, BACK_GAUGE, RAM, SHEET};
+
+/// One bend of the programme (SI units).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bend {
+    /// Back-gauge X (stop faces behind the die axis) and R (above the shoulder plane), m.
+    pub gauge_x: f64,
+    pub gauge_r: f64,
+    /// The programmed included angle, rad.
+    pub angle: f64,
+}
+
+/// Where the cycle is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CyclePhase {
+    /// The gauges travel to the bend's position.
+    GaugesMoving,
+    /// Gauges in position: the operator places the sheet and presses the pedal.
+    Ready,
+    /// The ram's stroke (its own phases in [`RamController::phase`]).
+    Stroke,
+    /// Every bend made.
+    Finished,
+}
+
+/// What happened in one bend.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BendRecord {
+    /// Programmed and reached included angles, rad (reached: the fold when the ram left).
+    pub programmed_angle: f64,
+    pub reached_angle: f64,
+    /// The hinge that was folded and its distance from the punch line at first contact, m.
+    pub hinge: Option<usize>,
+    pub position_error: f64,
+    /// Times of the pedal and of the return to top dead centre, s.
+    pub started_at: f64,
+    pub finished_at: f64,
+}
+
+/// The operator's commands to the machine this step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OperatorCommand {
+    /// Pedal in "run" (or both two-hand buttons held).
+    pub run: bool,
+    /// Pedal pushed through (emergency stop).
+    pub emergency: bool,
+    /// Reset after an emergency stop.
+    pub reset: bool,
+}
+
+/// Why the cycle cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum CycleError {
+    #[error(transparent)]
+    Bend(#[from] crate::bending::BendError),
+    #[error(transparent)]
+    Gauge(#[from] GaugeRangeError),
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+}
+
+/// A part's bending cycle on a machine, stepping a simulation that holds the workstation.
+pub struct BendingCycle {
+    pub machine: Machine,
+    pub part: Part,
+    pub programme: Vec<Bend>,
+    pub ram: RamController,
+    pub gauge: GaugeController,
+    pub phase: CyclePhase,
+    /// Index of the current bend.
+    pub bend: usize,
+    pub records: Vec<BendRecord>,
+    /// The hinges' folds the bends have made, rad (the drives' targets).
+    folds: Vec<f64>,
+    /// The hinge being folded in this stroke and its bend-direction sign.
+    folding: Option<(usize, f64)>,
+    started_at: f64,
+    strokes_at_start: usize,
+}
+
+impl BendingCycle {
+    /// Checks the programme against the machine (every angle reachable with these tools, the
+    /// gauges within their travel) and sets the first bend's gauge targets.
+    pub fn new(machine: Machine, part: Part, programme: Vec<Bend>, gauge_start: (f64, f64)) -> Result<Self, CycleError> {
+        for b in &programme {
+            Stroke::for_bend(&machine, part.thickness, b.angle)?;
+        }
+        let mut gauge = GaugeController::at(gauge_start.0, gauge_start.1);
+        if let Some(first) = programme.first() {
+            gauge.set_target(&machine.back_gauge, first.gauge_x, first.gauge_r)?;
+        }
+        let folds = vec![0.0; part.bend_lines.len()];
+        let phase = if programme.is_empty() { CyclePhase::Finished } else { CyclePhase::GaugesMoving };
+        Ok(Self {
+            machine,
+            part,
+            programme,
+            ram: RamController::new(),
+            gauge,
+            phase,
+            bend: 0,
+            records: Vec::new(),
+            folds,
+            folding: None,
+            started_at: 0.0,
+            strokes_at_start: 0,
+        })
+    }
+
+    /// The punch tip's depth below the die's shoulder plane, m (negative above it).
+    pub fn punch_depth(&self) -> f64 {
+        self.ram.state.position - self.machine.open_height()
+    }
+
+    /// The hinge nearest the punch line (world y = 0 on the die axis) with its distance and the
+    /// sign of a fold that raises the flanges.
+    fn hinge_under_punch(&self, sim: &Simulation) -> Result<Option<(usize, f64, f64)>, CycleError> {
+        let (root, q, _) = sim.articulated_state(SHEET)?;
+        let body = self.part.multibody(SHEET).map_err(|e| SimulationError::BadTarget { name: SHEET.into(), what: e.to_string() })?;
+        let poses = forward_kinematics(&body, q);
+        let up = root.rotation.column(2)[2];
+        let sign = if up >= 0.0 { 1.0 } else { -1.0 };
+        Ok((0..self.part.bend_lines.len())
+            .map(|i| {
+                let hinge: Pose = root.compose(&poses[i + 1]);
+                (i, hinge.translation.y.abs(), sign)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1)))
+    }
+
+    /// One step of `sim` with the operator's `command`: the gauges, the ram, the fold, then the
+    /// physics; returns the step's report into `report`.
+    pub fn step(&mut self, sim: &mut Simulation, command: OperatorCommand, report: &mut StepReport) -> Result<(), CycleError> {
+        let h = sim.model().options.timestep;
+        let time = sim.time();
+        // The gauges move to the current bend's position.
+        let before = self.gauge.clone();
+        let in_position = self.gauge.step(&self.machine.back_gauge, h);
+        let (pose, twist) = gauge_pose(
+            &self.machine,
+            before.x.position,
+            before.r.position,
+            (self.gauge.x.position - before.x.position) / h,
+            (self.gauge.r.position - before.r.position) / h,
+        );
+        sim.set_kinematic(BACK_GAUGE, pose, twist)?;
+        if self.phase == CyclePhase::GaugesMoving && in_position {
+            self.phase = CyclePhase::Ready;
+        }
+        // The ram: armed when ready, started by the pedal.
+        if self.phase == CyclePhase::Ready && command.run && !command.emergency {
+            let bend = &self.programme[self.bend];
+            self.ram.arm(Stroke::for_bend(&self.machine, self.part.thickness, bend.angle)?);
+            self.phase = CyclePhase::Stroke;
+            self.started_at = time;
+            self.strokes_at_start = self.ram.strokes_done;
+        }
+        let travel_before = self.ram.state.position;
+        let ram_command = RamCommand { run: command.run, stop: command.emergency, reset: command.reset };
+        self.ram.step(&self.machine.ram, ram_command, h);
+        let (pose, twist) = ram_pose(&self.machine, travel_before, (self.ram.state.position - travel_before) / h);
+        sim.set_kinematic(RAM, pose, twist)?;
+        // The fold follows the punch's depth while the punch is in the sheet.
+        if self.phase == CyclePhase::Stroke {
+            let depth = self.punch_depth();
+            if depth > -self.part.thickness && matches!(self.ram.phase, RamPhase::Bending | RamPhase::Stopping | RamPhase::Stopped) {
+                if self.folding.is_none() {
+                    if let Some((i, distance, sign)) = self.hinge_under_punch(sim)? {
+                        self.folding = Some((i, sign));
+                        self.records.push(BendRecord {
+                            programmed_angle: self.programme[self.bend].angle,
+                            reached_angle: PI - self.folds[i].abs(),
+                            hinge: Some(i),
+                            position_error: distance,
+                            started_at: self.started_at,
+                            finished_at: f64::NAN,
+                        });
+                    }
+                }
+                if let Some((i, sign)) = self.folding {
+                    let geometry = self.machine.bend_geometry(self.part.thickness);
+                    let (_, deepest) = geometry.depth_range();
+                    let angle = geometry.angle(depth.min(deepest))?;
+                    let fold = sign * (PI - angle);
+                    if fold.abs() > self.folds[i].abs() {
+                        self.folds[i] = fold;
+                    }
+                    sim.set_joint_targets(SHEET, &self.folds, None, None)?;
+                }
+            }
+            if self.ram.phase == RamPhase::TopDeadCentre && self.ram.stroke.is_none() {
+                if self.ram.strokes_done > self.strokes_at_start {
+                    self.finish_bend(sim, time);
+                } else {
+                    // Back up after a stop and reset without reaching the bottom: press again.
+                    self.phase = CyclePhase::Ready;
+                }
+            }
+        }
+        sim.step_into(report);
+        Ok(())
+    }
+
+    fn finish_bend(&mut self, sim: &Simulation, time: f64) {
+        let (_, q, _) = sim.articulated_state(SHEET).expect("the workstation has its sheet");
+        match (self.folding, self.records.last_mut()) {
+            (Some((i, _)), Some(record)) => {
+                record.reached_angle = PI - q[i].abs();
+                record.finished_at = time;
+            }
+            _ => self.records.push(BendRecord {
+                programmed_angle: self.programme[self.bend].angle,
+                reached_angle: f64::NAN,
+                hinge: None,
+                position_error: f64::NAN,
+                started_at: self.started_at,
+                finished_at: time,
+            }),
+        }
+        self.bend += 1;
+        self.folding = None;
+        if self.bend < self.programme.len() {
+            let next = &self.programme[self.bend];
+            // Validated in `new`.
+            let _ = self.gauge.set_target(&self.machine.back_gauge, next.gauge_x, next.gauge_r);
+            self.phase = CyclePhase::GaugesMoving;
+        } else {
+            self.phase = CyclePhase::Finished;
+        }
+    }
+}

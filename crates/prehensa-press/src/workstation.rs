@@ -1,0 +1,203 @@
+//! The workstation as a scene for the step: floor, frame uprights, the die on the bed and the
+//! front sheet supports (fixed), the punch on the ram and the back-gauge fingers (assemblies the
+//! controllers move, infinitely massive to what they push), and the sheet (a hinged chain).
+//!
+//! World frame: x along the bed (0 at its centre), y from the die axis towards the operator,
+//! z up from the floor. The die's shoulder plane is at `shoulder_height`.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Vector3, Vector6};
+use prehensa_hand::scene::{Scene, SceneArticulated, SceneFixed, SceneKinematic};
+use prehensa_sim::collision::mesh_shape::MeshShape;
+use prehensa_sim::{Geometry, Pose, Shape};
+
+use crate::machine::{Die, Machine, Punch};
+use crate::sheet::{Part, PartError};
+
+/// Names of the workstation's pieces in the scene.
+pub const RAM: &str = "ram";
+pub const BACK_GAUGE: &str = "back_gauge";
+pub const SHEET: &str = "sheet";
+pub const DIE: &str = "die";
+
+/// Segments per quarter circle of a rounded tool edge.
+const ARC_SEGMENTS: usize = 6;
+
+/// Why the workstation cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum WorkstationError {
+    #[error(transparent)]
+    Part(#[from] PartError),
+    #[error("tool shape: {0}")]
+    Tool(String),
+}
+
+/// Points of an arc of `radius` about `centre` (y, z) from angle `from` to `to`, rad.
+fn arc(centre: [f64; 2], radius: f64, from: f64, to: f64) -> impl Iterator<Item = [f64; 2]> {
+    let n = ((to - from).abs() / (0.5 * PI) * ARC_SEGMENTS as f64).ceil().max(1.0) as usize;
+    (0..=n).map(move |k| {
+        let a = from + (to - from) * k as f64 / n as f64;
+        [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
+    })
+}
+
+/// The die's cross-section (y, z) with its seat at z = 0: a block of its width and height with
+/// the V groove of its opening and angle, shoulders rounded to their radius.
+pub fn die_profile(die: &Die) -> Vec<[f64; 2]> {
+    let (half_v, rs, half_angle) = (0.5 * die.opening, die.shoulder_radius, 0.5 * die.angle);
+    let top = die.height;
+    // The flank's outward normal (into the groove, up) on the right side, and where the flank
+    // leaves the shoulder's circle.
+    let normal_angle = PI - half_angle;
+    let centre = [half_v, top - rs];
+    let tangent = [centre[0] + rs * normal_angle.cos(), centre[1] + rs * normal_angle.sin()];
+    // The flank runs down at half the die angle from the vertical to the axis.
+    let vertex_z = tangent[1] - tangent[0] / half_angle.tan();
+    let mut right: Vec<[f64; 2]> = if rs > 0.0 { arc(centre, rs, 0.5 * PI, normal_angle).collect() } else { vec![[half_v, top]] };
+    right.dedup();
+    let mut profile = vec![[-0.5 * die.width, 0.0], [0.5 * die.width, 0.0], [0.5 * die.width, top]];
+    profile.extend(right.iter().copied());
+    profile.push([0.0, vertex_z.max(0.1 * top)]);
+    profile.extend(right.iter().rev().map(|p| [-p[0], p[1]]));
+    profile.push([-0.5 * die.width, top]);
+    profile
+}
+
+/// The punch's cross-section (y, z) with its tip at the origin: the tip's radius, flanks at
+/// half its angle from the vertical up to a flank height, then straight sides to its height.
+pub fn punch_profile(punch: &Punch) -> Vec<[f64; 2]> {
+    let (rp, half_angle) = (punch.tip_radius, 0.5 * punch.angle);
+    let flank_height = (0.25 * punch.height).min(0.04);
+    let centre = [0.0, rp];
+    // The tip arc from the left flank's tangent point round the bottom to the right one.
+    let left = PI + (0.5 * PI - half_angle);
+    let right = 2.0 * PI - (0.5 * PI - half_angle);
+    let tip: Vec<[f64; 2]> = arc(centre, rp, left, right).collect();
+    let last = tip[tip.len() - 1];
+    let side = last[0] + (flank_height - last[1]) * half_angle.tan();
+    let mut profile = tip;
+    profile.push([side, flank_height]);
+    profile.push([side, punch.height]);
+    profile.push([-side, punch.height]);
+    profile.push([-side, flank_height]);
+    profile
+}
+
+/// The die's shoulder plane above the floor, m.
+pub fn shoulder_height(machine: &Machine) -> f64 {
+    machine.frame.bed_height + machine.die.height
+}
+
+/// The punch tip's height above the floor at ram travel `travel` (m down from top dead centre).
+pub fn punch_tip_height(machine: &Machine, travel: f64) -> f64 {
+    shoulder_height(machine) + machine.open_height() - travel
+}
+
+/// The ram's pose at `travel`, and its twist for a downward speed `speed` (m/s).
+pub fn ram_pose(machine: &Machine, travel: f64, speed: f64) -> (Pose, Vector6<f64>) {
+    (Pose::from_translation(Vector3::new(0.0, 0.0, punch_tip_height(machine, travel))), Vector6::new(0.0, 0.0, -speed, 0.0, 0.0, 0.0))
+}
+
+/// The back gauge's pose with its axes at (x, r) (the fingers' stop faces `x` behind the die
+/// axis, their bottoms `r` above the shoulder plane), and its twist for axis velocities.
+pub fn gauge_pose(machine: &Machine, x: f64, r: f64, x_speed: f64, r_speed: f64) -> (Pose, Vector6<f64>) {
+    (Pose::from_translation(Vector3::new(0.0, -x, shoulder_height(machine) + r)), Vector6::new(0.0, -x_speed, r_speed, 0.0, 0.0, 0.0))
+}
+
+fn boxed(name: &str, size: Vector3<f64>, centre: Vector3<f64>) -> SceneFixed {
+    SceneFixed { name: name.into(), shape: Shape::Box { half_extents: size * 0.5 }, pose: Pose::from_translation(centre), material: "steel".into() }
+}
+
+/// The scene of `machine` with the sheet `part` (hinges held by drives of `hinge_stiffness`,
+/// N·m/rad, critically damped for its flanges) at `sheet_pose`, the ram at top dead centre and
+/// the gauges at (x, r).
+pub fn scene(machine: &Machine, part: &Part, sheet_pose: Pose, gauge: (f64, f64), timestep: f64) -> Result<Scene, WorkstationError> {
+    let mut scene = Scene { timestep, ..Scene::new() };
+    let zs = shoulder_height(machine);
+    scene.add_fixed(SceneFixed { name: "floor".into(), shape: Shape::HalfSpace, pose: Pose::identity(), material: "steel".into() });
+    let die = MeshShape::prism(DIE, &die_profile(&machine.die), machine.die.length).map_err(|e| WorkstationError::Tool(e.to_string()))?;
+    scene.add_fixed(SceneFixed {
+        name: DIE.into(),
+        shape: Shape::Mesh(die),
+        pose: Pose::from_translation(Vector3::new(0.0, 0.0, machine.frame.bed_height)),
+        material: "steel".into(),
+    });
+    // The uprights either side of the working length, from the floor to the frame's height.
+    let upright = Vector3::new(0.08, 2.0 * machine.frame.throat_depth.max(0.3), machine.frame.height);
+    for side in [-1.0, 1.0] {
+        let x = side * (0.5 * machine.frame.distance_between_uprights + 0.5 * upright[0]);
+        scene.add_fixed(boxed(if side < 0.0 { "upright_left" } else { "upright_right" }, upright, Vector3::new(x, -0.5 * upright[1] + 0.1, 0.5 * upright[2])));
+    }
+    for (i, s) in machine.supports.iter().enumerate() {
+        let size = Vector3::new(s.width, s.length, 0.02);
+        let centre = Vector3::new(s.position, 0.5 * machine.die.width + 0.5 * s.length, zs - 0.01);
+        scene.add_fixed(boxed(&format!("support{i}"), size, centre));
+    }
+    let punch = MeshShape::prism("punch", &punch_profile(&machine.punch), machine.punch.length).map_err(|e| WorkstationError::Tool(e.to_string()))?;
+    let (ram, _) = ram_pose(machine, 0.0, 0.0);
+    scene.add_kinematic(SceneKinematic {
+        name: RAM.into(),
+        geometries: vec![Geometry { name: "punch".into(), shape: Shape::Mesh(punch), pose: Pose::identity(), material: "steel".into() }],
+        pose: ram,
+    });
+    let [fw, fd, fh] = machine.back_gauge.finger_size;
+    let fingers = machine
+        .back_gauge
+        .finger_positions
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| Geometry {
+            name: format!("gauge_finger{i}"),
+            shape: Shape::Box { half_extents: Vector3::new(fw, fd, fh) * 0.5 },
+            // The stop face at the frame's y = 0, the finger behind it; its bottom at z = 0.
+            pose: Pose::from_translation(Vector3::new(x, -0.5 * fd, 0.5 * fh)),
+            material: "steel".into(),
+        })
+        .collect();
+    let (gauge_at, _) = gauge_pose(machine, gauge.0, gauge.1, 0.0, 0.0);
+    scene.add_kinematic(SceneKinematic { name: BACK_GAUGE.into(), geometries: fingers, pose: gauge_at });
+    let body = part.multibody(SHEET)?;
+    let n = body.dof();
+    // Each hinge drive: stiff enough that a flange does not sag under its own weight or a hand's
+    // push by more than a fraction of a degree, critically damped for the flange's inertia.
+    let stiffness = hinge_stiffness(part);
+    let flange_inertia = part.density * part.thickness * part.width * part.depth.powi(3) / 3.0;
+    let damping = 2.0 * (stiffness * flange_inertia).sqrt();
+    scene.add_articulated(SceneArticulated {
+        name: SHEET.into(),
+        body,
+        pose: sheet_pose,
+        q: vec![0.0; n],
+        stiffness: vec![stiffness; n],
+        damping: vec![damping; n],
+    });
+    Ok(scene)
+}
+
+/// The hinge drive stiffness of a part, N·m/rad: its whole weight on a lever of its depth
+/// deflects a hinge by 0.1°.
+pub fn hinge_stiffness(part: &Part) -> f64 {
+    part.mass() * 9.81 * part.depth / 0.1f64.to_radians()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::machine_file::default_machine;
+
+    #[test]
+    fn tool_profiles_are_valid_prisms() {
+        let m = default_machine();
+        let die = die_profile(&m.die);
+        let shape = MeshShape::prism("die", &die, 1.0).unwrap();
+        let _ = shape;
+        // The groove's shoulders are the die's highest points, V apart.
+        let top = die.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+        assert!((top - m.die.height).abs() < 1e-12);
+        let punch = punch_profile(&m.punch);
+        MeshShape::prism("punch", &punch, 1.0).unwrap();
+        let lowest = punch.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+        assert!(lowest.abs() < 1e-12, "the tip at the origin: {lowest}");
+    }
+}

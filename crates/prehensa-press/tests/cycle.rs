@@ -1,0 +1,50 @@
+//! A bend on the workstation through the step: a 2 mm sheet laid on the die against the back
+//! gauge (bent in its middle, so that it balances on the die without a hand), the pedal held,
+//! the ram's stroke; the fold follows the punch, the sheet stays on the die and its flanges rise.
+
+use nalgebra::Vector3;
+use prehensa_hand::simulation::Simulation;
+use prehensa_press::cycle::{Bend, BendingCycle, CyclePhase, OperatorCommand};
+use prehensa_press::machine_file::default_machine;
+use prehensa_press::sheet::Part;
+use prehensa_press::workstation::{scene, shoulder_height, SHEET};
+use prehensa_sim::step::StepReport;
+use prehensa_sim::Pose;
+
+#[test]
+fn one_bend_reaches_its_angle_on_the_die() {
+    let machine = default_machine();
+    let part = Part { thickness: 0.002, width: 0.5, depth: 0.3, density: 7850.0, uts: 420e6, bend_lines: vec![0.15], material: "steel".into() };
+    let zs = shoulder_height(&machine);
+    // Flat on the shoulders, the bend line on the die axis, the back edge on the gauge's stops.
+    let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.15, zs + 0.5 * part.thickness));
+    let gauge = (0.15, 0.0);
+    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, gauge, 1e-3).unwrap()).unwrap();
+    let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
+    let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, gauge).unwrap();
+    let mut report = StepReport::default();
+    let mut highest_front: f64 = 0.0;
+    let mut lowest_root = f64::INFINITY;
+    for _ in 0..8000 {
+        cycle.step(&mut sim, OperatorCommand { run: true, ..Default::default() }, &mut report).unwrap();
+        assert!(report.fallbacks.is_empty(), "{:?}", report.fallbacks);
+        let (root, q, _) = sim.articulated_state(SHEET).unwrap();
+        lowest_root = lowest_root.min(root.translation.z);
+        // The front edge (segment 1's far end) rises with the fold.
+        let front = root.translation.z + q[0].sin().abs() * 0.15;
+        highest_front = highest_front.max(front);
+        if cycle.phase == CyclePhase::Finished {
+            break;
+        }
+    }
+    assert_eq!(cycle.phase, CyclePhase::Finished, "the stroke ends (ram {:?})", cycle.ram.phase);
+    let record = &cycle.records[0];
+    let error = (record.reached_angle - record.programmed_angle).to_degrees();
+    println!("reached {:.2}° for 90°, position error {:.3} mm", record.reached_angle.to_degrees(), record.position_error * 1e3);
+    assert!(error.abs() < 1.0, "angle error {error}°");
+    assert!(record.position_error < 1e-3);
+    // The sheet stays on the die (its root never falls more than the bend's depth below the
+    // shoulder plane) and the front flange rose by about its length × sin 45°.
+    assert!(lowest_root > zs - 0.02, "{lowest_root} vs {zs}");
+    assert!(highest_front - zs > 0.1, "front edge rose {:.3} m", highest_front - zs);
+}

@@ -1,0 +1,101 @@
+//! Kinematic articulations (no degrees of freedom, moved by the caller with a known twist): a
+//! box resting on a rising platform rises with it without sinking in, a platform sliding under
+//! a box drags it by friction at μ g, and a platform moving away lets the box fall freely.
+
+use nalgebra::{Vector3, Vector6};
+use prehensa_sim::dynamics::Base;
+use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
+use prehensa_sim::step::{step, Inputs};
+use prehensa_sim::world::{ArticulationModel, Model, State, StepOptions};
+use prehensa_sim::{Geometry, Inertia, MultiBody, Pose, Shape};
+
+const H: f64 = 1e-3;
+const HALF: f64 = 0.05;
+
+/// A 1 kg box of 0.1 m on a 1 m × 1 m × 0.1 m platform whose top is at z = 0.
+fn scene(mu: f64) -> (Model, State) {
+    let shape = |name: &str, half: Vector3<f64>| {
+        vec![Geometry { name: name.into(), shape: Shape::Box { half_extents: half }, pose: Pose::identity(), material: "steel".into() }]
+    };
+    let platform = ArticulationModel {
+        name: "platform".into(),
+        body: MultiBody::single("platform", Inertia::zero(), shape("platform", Vector3::new(0.5, 0.5, 0.05))),
+        base: Base::Fixed,
+        joint_damping: vec![],
+    };
+    let inertia = Inertia::solid_box(1000.0, Vector3::repeat(2.0 * HALF), Vector3::zeros());
+    let box_body = ArticulationModel {
+        name: "box".into(),
+        body: MultiBody::single("box", inertia, shape("box", Vector3::repeat(HALF))),
+        base: Base::Free,
+        joint_damping: vec![],
+    };
+    let mut model = Model::new(vec![platform, box_body], StepOptions::default()).unwrap();
+    model.friction = FrictionTable::uniform(FrictionCoefficients::same(mu));
+    let state = State::new(&model, &[Pose::from_translation(Vector3::new(0.0, 0.0, -0.05)), Pose::from_translation(Vector3::new(0.0, 0.0, HALF))]);
+    (model, state)
+}
+
+/// Moves the platform by its twist over one step, as a caller driving it would.
+fn drive(state: &mut State, twist: Vector6<f64>) {
+    let platform = &mut state.articulations[0];
+    platform.kinematic_twist = twist;
+    platform.base_pose.translation += twist.fixed_rows::<3>(0) * H;
+}
+
+#[test]
+fn a_rising_platform_lifts_the_box_without_sinking() {
+    let (model, mut state) = scene(0.5);
+    for _ in 0..200 {
+        step(&model, &mut state, &Inputs::NONE).unwrap();
+    }
+    let speed = 0.1;
+    for k in 0..1000 {
+        // The twist applies to the coming step; the pose moves with it after the step.
+        state.articulations[0].kinematic_twist = Vector6::new(0.0, 0.0, speed, 0.0, 0.0, 0.0);
+        let r = step(&model, &mut state, &Inputs::NONE).unwrap();
+        assert!(r.fallbacks.is_empty() && r.solver.converged);
+        state.articulations[0].base_pose.translation.z += speed * H;
+        let top = state.articulations[0].base_pose.translation.z + 0.05;
+        let bottom = state.articulations[1].base_pose.translation.z - HALF;
+        if k > 10 {
+            assert!((bottom - top).abs() < 2e-5, "step {k}: box bottom {bottom} vs platform top {top}");
+            assert!((state.articulations[1].v[2] - speed).abs() < 1e-3, "rises with it: {}", state.articulations[1].v[2]);
+        }
+    }
+}
+
+#[test]
+fn a_sliding_platform_drags_the_box_at_mu_g() {
+    let mu = 0.3;
+    let (model, mut state) = scene(mu);
+    for _ in 0..200 {
+        step(&model, &mut state, &Inputs::NONE).unwrap();
+    }
+    // The platform slides at 1 m/s: the box slips and speeds up at μ g (its speed, the root's
+    // linear velocity in its own frame, stays along x while it does not rotate).
+    let mut speeds = Vec::new();
+    for _ in 0..100 {
+        step(&model, &mut state, &Inputs::NONE).unwrap();
+        drive(&mut state, Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+        speeds.push(state.articulations[1].v[0]);
+    }
+    let acceleration = (speeds[90] - speeds[10]) / (80.0 * H);
+    assert!((acceleration - mu * 9.81).abs() < 0.02 * mu * 9.81, "{acceleration} vs {}", mu * 9.81);
+}
+
+#[test]
+fn a_platform_moving_away_lets_the_box_fall() {
+    let (model, mut state) = scene(0.5);
+    for _ in 0..200 {
+        step(&model, &mut state, &Inputs::NONE).unwrap();
+    }
+    // Dropping at 5 m/s, faster than anything falls in 0.2 s: the box is in free fall.
+    for _ in 0..200 {
+        state.articulations[0].kinematic_twist = Vector6::new(0.0, 0.0, -5.0, 0.0, 0.0, 0.0);
+        step(&model, &mut state, &Inputs::NONE).unwrap();
+        state.articulations[0].base_pose.translation.z -= 5.0 * H;
+    }
+    let vz = state.articulations[1].v[2];
+    assert!((vz + 9.81 * 0.2).abs() < 0.02, "{vz}");
+}
