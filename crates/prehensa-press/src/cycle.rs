@@ -98,6 +98,10 @@ pub struct BendingCycle {
     folding: Option<(usize, f64)>,
     started_at: f64,
     strokes_at_start: usize,
+    /// This stroke met the sheet away from its bend lines.
+    misplaced: bool,
+    /// Strokes stopped for a misplaced sheet.
+    pub misplaced_bends: usize,
 }
 
 impl BendingCycle {
@@ -126,7 +130,15 @@ impl BendingCycle {
             folding: None,
             started_at: 0.0,
             strokes_at_start: 0,
+            misplaced: false,
+            misplaced_bends: 0,
         })
+    }
+
+    /// How far from the punch line a bend line may lie for the bend to be made on it: a quarter
+    /// of the die opening, m.
+    pub fn bend_tolerance(&self) -> f64 {
+        0.25 * self.machine.die.opening
     }
 
     /// The punch tip's depth below the die's shoulder plane, m (negative above it).
@@ -176,6 +188,7 @@ impl BendingCycle {
             self.phase = CyclePhase::Stroke;
             self.started_at = time;
             self.strokes_at_start = self.ram.strokes_done;
+            self.misplaced = false;
         }
         let travel_before = self.ram.state.position;
         let ram_command = RamCommand { run: command.run, stop: command.emergency, reset: command.reset };
@@ -186,9 +199,8 @@ impl BendingCycle {
         if self.phase == CyclePhase::Stroke {
             let depth = self.punch_depth();
             if depth > -self.part.thickness && matches!(self.ram.phase, RamPhase::Bending | RamPhase::Stopping | RamPhase::Stopped) {
-                if self.folding.is_none() {
+                if self.folding.is_none() && !self.misplaced {
                     if let Some((i, distance, sign)) = self.hinge_under_punch(sim)? {
-                        self.folding = Some((i, sign));
                         self.records.push(BendRecord {
                             programmed_angle: self.programme[self.bend].angle,
                             reached_angle: PI - self.folds[i].abs(),
@@ -197,7 +209,20 @@ impl BendingCycle {
                             started_at: self.started_at,
                             finished_at: f64::NAN,
                         });
+                        if distance <= self.bend_tolerance() {
+                            self.folding = Some((i, sign));
+                        } else {
+                            // The punch meets the sheet away from every programmed bend line (the
+                            // sheet is not against the gauges). The sheet model bends only on its
+                            // lines, so the stroke is stopped and the bend reported as misplaced
+                            // rather than a rigid flange crushed between the tools.
+                            self.misplaced = true;
+                            self.misplaced_bends += 1;
+                        }
                     }
+                }
+                if self.misplaced && self.ram.phase != RamPhase::Stopped {
+                    self.ram.step(&self.machine.ram, RamCommand { run: false, stop: true, reset: false }, 0.0);
                 }
                 if let Some((i, sign)) = self.folding {
                     let geometry = self.machine.bend_geometry(self.part.thickness);
@@ -209,6 +234,10 @@ impl BendingCycle {
                     }
                     sim.set_joint_targets(SHEET, &self.folds, None, None)?;
                 }
+            }
+            if self.misplaced && self.ram.phase == RamPhase::Stopped {
+                // Stopped on a misplaced sheet: the machine's return, as the operator's reset.
+                self.ram.step(&self.machine.ram, RamCommand { run: false, stop: false, reset: true }, 0.0);
             }
             if self.ram.phase == RamPhase::TopDeadCentre && self.ram.stroke.is_none() {
                 if self.ram.strokes_done > self.strokes_at_start {

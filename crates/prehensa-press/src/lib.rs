@@ -7,6 +7,7 @@ pub mod cycle;
 pub mod gauge;
 pub mod machine;
 pub mod machine_file;
+pub mod operator;
 pub mod ram;
 pub mod sheet;
 pub mod workstation;

@@ -64,19 +64,30 @@ pub fn die_profile(die: &Die) -> Vec<[f64; 2]> {
     profile
 }
 
+/// The punch's flanks rise from the tip to this height before its straight sides, m.
+fn punch_flank_height(punch: &Punch) -> f64 {
+    (0.25 * punch.height).min(0.04)
+}
+
+/// The punch tip's arc, from the left flank's tangent point round the bottom to the right one.
+fn punch_tip(punch: &Punch) -> Vec<[f64; 2]> {
+    let (rp, half_angle) = (punch.tip_radius, 0.5 * punch.angle);
+    arc([0.0, rp], rp, PI + (0.5 * PI - half_angle), 2.0 * PI - (0.5 * PI - half_angle)).collect()
+}
+
+/// Half the punch's width above its flanks (its footprint on the sheet), m.
+pub fn punch_half_width(punch: &Punch) -> f64 {
+    let tip = punch_tip(punch);
+    let last = tip[tip.len() - 1];
+    last[0] + (punch_flank_height(punch) - last[1]) * (0.5 * punch.angle).tan()
+}
+
 /// The punch's cross-section (y, z) with its tip at the origin: the tip's radius, flanks at
 /// half its angle from the vertical up to a flank height, then straight sides to its height.
 pub fn punch_profile(punch: &Punch) -> Vec<[f64; 2]> {
-    let (rp, half_angle) = (punch.tip_radius, 0.5 * punch.angle);
-    let flank_height = (0.25 * punch.height).min(0.04);
-    let centre = [0.0, rp];
-    // The tip arc from the left flank's tangent point round the bottom to the right one.
-    let left = PI + (0.5 * PI - half_angle);
-    let right = 2.0 * PI - (0.5 * PI - half_angle);
-    let tip: Vec<[f64; 2]> = arc(centre, rp, left, right).collect();
-    let last = tip[tip.len() - 1];
-    let side = last[0] + (flank_height - last[1]) * half_angle.tan();
-    let mut profile = tip;
+    let flank_height = punch_flank_height(punch);
+    let side = punch_half_width(punch);
+    let mut profile = punch_tip(punch);
     profile.push([side, flank_height]);
     profile.push([side, punch.height]);
     profile.push([-side, punch.height]);

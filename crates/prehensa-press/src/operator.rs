@@ -1,0 +1,395 @@
+//! The scripted operator: two padded hands driven through their virtual couplings (the same
+//! targets a tracker and glove would give), placing the sheet on the press and keeping clear
+//! of — or not — the tools while the ram closes.
+//!
+//! One bend, as an operator does it: the sheet is carried palms up on both hands' palm and
+//! finger pads (fingers straight: flexed fingers yield under a sheet's weight; each thumb, which
+//! stands palmar of the palm in every posture of the model, held past the sheet's side edge),
+//! under its centre of mass; moved back until its back edge meets the gauge stops; lowered onto
+//! the die and the supports; the pedal after a reaction time. A careful operator (carefulness
+//! ≥ ½) takes the hands down and away before the punch reaches the sheet; a careless one holds
+//! at the die's edge and keeps holding the front flange, riding up with it as it rises (the
+//! sheet follow-up that breaks wrists) and pushed by it. Speed scales every motion; the seed
+//! draws small grip and timing variations, so the same seed gives a bit-identical trial. The
+//! sheet is held only through the contact solve.
+//!
+//! Not yet: several bends with re-grasping and turning the part, and a hand on top of the sheet
+//! near the punch line.
+
+use nalgebra::{Matrix3, Vector3};
+use prehensa_hand::anatomy::{dof_index, Finger};
+use prehensa_hand::simulation::{Simulation, SimulationError};
+use prehensa_hand::Hand;
+use prehensa_sim::Pose;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::cycle::{BendingCycle, CyclePhase, OperatorCommand};
+
+/// How the operator behaves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperatorParams {
+    /// Multiplies every motion's speed (1: the nominal durations below).
+    pub speed: f64,
+    /// From "ready" to the pedal, s.
+    pub reaction_time: f64,
+    /// 1: hands well clear of the tools; 0: hands at the tools.
+    pub carefulness: f64,
+    /// Seeds the grip and timing variations.
+    pub seed: u64,
+}
+
+/// The name of each hand in the scene.
+pub const RIGHT: &str = "right";
+pub const LEFT: &str = "left";
+
+/// Nominal durations at speed 1, s.
+const CARRY: f64 = 0.8;
+const LOWER: f64 = 0.4;
+const WITHDRAW: f64 = 0.6;
+/// How far in front of the gauge the sheet starts, and how much the carry overshoots the stop
+/// (the pulps slide under the sheet once its edge is stopped), m.
+const APPROACH: f64 = 0.03;
+const OVERSHOOT: f64 = 0.002;
+/// How high the sheet is carried above the die, how much the hands rise while settling it to
+/// take up their pads' compression under its weight, and how far they sink below it once it is
+/// laid down, m.
+const TAKE_UP: f64 = 0.004;
+const CARRY_HEIGHT: f64 = 0.012;
+const SINK: f64 = 0.006;
+
+/// Where the operator is in its script.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stage {
+    /// Settling the sheet on the hands.
+    Settle,
+    /// Carrying the sheet back to the gauge stops.
+    Carry,
+    /// Laying it down on the die and supports.
+    Lower,
+    /// Waiting its reaction time, then pressing the pedal.
+    Pedal,
+    /// Holding the pedal while the ram makes its stroke.
+    Stroke,
+    /// Hands going down and away from the sheet.
+    Withdraw,
+    /// Done with the part.
+    Done,
+}
+
+/// The smooth 0→1 of a minimum-jerk reach over normalised time.
+pub fn minimum_jerk(t: f64) -> f64 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+}
+
+/// Why a hand's rig cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    #[error(transparent)]
+    Hand(#[from] prehensa_hand::HandError),
+    #[error("the hand's pads: {0}")]
+    Pads(String),
+}
+
+/// A hand's rig: its model, postures, and the grip offsets found from its pads.
+#[derive(Clone, Debug)]
+pub struct HandRig {
+    pub name: &'static str,
+    pub hand: Hand,
+    /// Palm-up support posture: fingers straight (the palm and fingers carry; flexed fingers
+    /// yield under a sheet's weight), the thumb as extended as it goes.
+    pub support: Vec<f64>,
+    /// The pulps' highest point above the palm, palm up, m (support posture).
+    pulp_above_palm: f64,
+    /// The fingertips' reach from the palm origin along the fingers (palm x), m.
+    reach: f64,
+    /// Lateral position (world x) of the hand, m.
+    pub x: f64,
+}
+
+/// Fingers along −y (towards the machine), palm up.
+fn palm_up() -> Matrix3<f64> {
+    Matrix3::new(0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0)
+}
+
+impl HandRig {
+    /// The rig of `hand` at world x `x`.
+    pub fn new(name: &'static str, hand: Hand, x: f64) -> Result<Self, RigError> {
+        let limits = hand.joint_limits();
+        let clamp = |q: Vec<f64>| -> Vec<f64> { q.iter().zip(&limits).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect() };
+        let mut support = vec![0.0; limits.len()];
+        for (k, deg) in [0.0_f64, -25.0, 10.0, 0.0].iter().enumerate() {
+            support[dof_index(Finger::Thumb, k)] = deg.to_radians();
+        }
+        let support = clamp(support);
+        // The pads that carry: the palm's and the four fingers' (the thumb, palmar of the palm
+        // whatever its posture, is held past the sheet's side edge).
+        let lowest_pad = |q: &[f64]| -> Result<f64, RigError> {
+            let links = hand.forward_kinematics(q)?;
+            let mut lowest: f64 = 0.0;
+            for pad in hand.pads().map_err(|e| RigError::Pads(e.to_string()))?.into_iter().filter(|p| !p.name.starts_with("thumb")) {
+                if let Some((_, pose)) = links.iter().find(|(n, _)| *n == pad.link) {
+                    lowest = pad.mesh.nodes().iter().map(|p| pose.transform_point(p)[2]).fold(lowest, f64::min);
+                }
+            }
+            Ok(lowest)
+        };
+        let pulp_above_palm = -lowest_pad(&support)?;
+        let reach = hand.fingertip_positions(&support)?.iter().map(|p| p[0]).fold(0.0, f64::max);
+        Ok(Self { name, hand, support, pulp_above_palm, reach, x })
+    }
+
+    /// The palm pose that puts the pulps, palm up, at height `z` with the fingertips at `tip_y`.
+    fn under(&self, tip_y: f64, z: f64) -> Pose {
+        Pose::new(palm_up(), Vector3::new(self.x, tip_y + self.reach, z - self.pulp_above_palm))
+    }
+}
+
+/// The scripted operator of one part.
+pub struct ScriptedOperator {
+    pub params: OperatorParams,
+    pub rigs: [HandRig; 2],
+    pub stage: Stage,
+    stage_start: f64,
+    /// The sheet's bottom height on the die, m.
+    shoulder: f64,
+    thickness: f64,
+    /// Where the supporting fingertips hold, m in front of the punch line.
+    hold: f64,
+    /// The sheet's back edge at the start, and at the gauge (world y), m.
+    start_back: f64,
+    gauge_back: f64,
+    /// Seeded variations: a grip offset (m) and a timing factor.
+    grip_jitter: f64,
+    timing: f64,
+    /// The sheet's chain (its front segment's pose is what a riding hand follows).
+    sheet: prehensa_sim::MultiBody,
+    /// A careless operator's grips relative to the front flange while it rides it.
+    ride: Option<[Pose; 2]>,
+    /// Where the withdrawal starts from.
+    withdraw_from: [Pose; 2],
+}
+
+impl ScriptedOperator {
+    /// An operator for a sheet whose back edge starts `APPROACH` in front of the gauge stops at
+    /// `gauge_back` (world y), bottom on the die's shoulder plane `shoulder`.
+    pub fn new(
+        params: OperatorParams,
+        rigs: [HandRig; 2],
+        sheet: prehensa_sim::MultiBody,
+        shoulder: f64,
+        thickness: f64,
+        gauge_back: f64,
+        die_half_width: f64,
+    ) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        let grip_jitter: f64 = rng.random_range(-0.005..0.005);
+        let timing: f64 = rng.random_range(0.9..1.1);
+        // The sheet is carried on the pulps under its centre of mass, fingertips just in front
+        // of the die (a sheet held only at its front edge would drag its back on the die); a
+        // careless operator holds closer, at the die's edge.
+        let margin = if params.carefulness >= 0.5 { 0.012 } else { 0.003 };
+        let hold = die_half_width + margin + 0.5 * grip_jitter.abs();
+        let withdraw_from = [Pose::identity(); 2];
+        Self {
+            params,
+            rigs,
+            stage: Stage::Settle,
+            stage_start: 0.0,
+            shoulder,
+            thickness,
+            hold,
+            start_back: gauge_back + APPROACH,
+            gauge_back,
+            grip_jitter,
+            timing,
+            sheet,
+            ride: None,
+            withdraw_from,
+        }
+    }
+
+    /// The sheet's starting pose offset: its back edge `APPROACH` in front of the gauge, carried
+    /// `CARRY_HEIGHT` above the die (y, z of the back edge's mid-plane).
+    pub fn sheet_start(&self) -> (f64, f64) {
+        (self.start_back, self.shoulder + CARRY_HEIGHT + 0.5 * self.thickness)
+    }
+
+    /// Where each hand starts (pose, posture): palms up under the sheet at its start.
+    pub fn initial(&self) -> [(Pose, Vec<f64>); 2] {
+        let z = self.shoulder + CARRY_HEIGHT - 2e-4;
+        self.rigs.clone().map(|r| (r.under(self.hold + APPROACH, z), r.support.clone()))
+    }
+
+    fn duration(&self, nominal: f64) -> f64 {
+        nominal * self.timing / self.params.speed.max(1e-3)
+    }
+
+    fn advance(&mut self, stage: Stage, t: f64) {
+        self.stage = stage;
+        self.stage_start = t;
+    }
+
+    /// The operator's targets for the coming step and its commands to the machine.
+    pub fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
+        let elapsed = t - self.stage_start;
+        let careful = self.params.carefulness >= 0.5;
+        let carry_z = self.shoulder + CARRY_HEIGHT - 2e-4;
+        let lifted_z = carry_z + TAKE_UP;
+        // Laid down: a careful operator's hands sink clear of the sheet; a careless one keeps
+        // them touching it, ready to follow it.
+        let laid_z = if careful { self.shoulder - SINK } else { self.shoulder - 2e-4 + 0.5 * TAKE_UP };
+        let pushed = self.hold - OVERSHOOT;
+        let mut command = OperatorCommand::default();
+        let under = |rig: &HandRig, tip_y: f64, z: f64| rig.under(tip_y, z);
+        let poses: [Pose; 2];
+        match self.stage {
+            Stage::Settle => {
+                let s = minimum_jerk(elapsed / 0.3);
+                poses = [0, 1].map(|i| under(&self.rigs[i], self.hold + APPROACH, carry_z + s * TAKE_UP));
+                if elapsed >= 0.3 && cycle.phase == CyclePhase::Ready {
+                    self.advance(Stage::Carry, t);
+                }
+            }
+            Stage::Carry => {
+                let s = minimum_jerk(elapsed / self.duration(CARRY));
+                let y = self.hold + APPROACH + s * (pushed - self.hold - APPROACH);
+                poses = [0, 1].map(|i| under(&self.rigs[i], y, lifted_z));
+                if s >= 1.0 {
+                    self.advance(Stage::Lower, t);
+                }
+            }
+            Stage::Lower => {
+                let s = minimum_jerk(elapsed / self.duration(LOWER));
+                poses = [0, 1].map(|i| under(&self.rigs[i], pushed, lifted_z + s * (laid_z - lifted_z)));
+                if s >= 1.0 {
+                    self.advance(Stage::Pedal, t);
+                }
+            }
+            Stage::Pedal => {
+                poses = [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z));
+                command.run = elapsed >= self.params.reaction_time * self.timing;
+                if command.run {
+                    self.advance(Stage::Stroke, t);
+                    if !careful {
+                        // Hold on to the front flange: the grip relative to it, followed from now on.
+                        let front = self.front_flange(sim)?;
+                        self.ride = Some([0, 1].map(|i| front.inverse().compose(&under(&self.rigs[i], pushed, laid_z))));
+                    }
+                }
+            }
+            Stage::Stroke => {
+                command.run = true;
+                match self.ride {
+                    Some(grips) => {
+                        // Riding the flange up as it rises (the sheet follow-up).
+                        let front = self.front_flange(sim)?;
+                        poses = grips.map(|g| front.compose(&g));
+                    }
+                    None => {
+                        // Hands down and away before the punch reaches the sheet.
+                        poses = [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z));
+                        self.advance(Stage::Withdraw, t);
+                    }
+                }
+                if cycle.phase != CyclePhase::Stroke {
+                    self.withdraw_from = poses;
+                    self.advance(Stage::Withdraw, t);
+                }
+            }
+            Stage::Withdraw => {
+                command.run = cycle.phase == CyclePhase::Stroke;
+                let s = minimum_jerk(elapsed / self.duration(WITHDRAW));
+                let from = match self.ride {
+                    Some(_) => self.withdraw_from,
+                    None => [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z)),
+                };
+                poses = [0, 1].map(|i| {
+                    let mut p = from[i];
+                    p.translation += Vector3::new(0.0, 0.15 * s, -0.04 * minimum_jerk(2.0 * elapsed / self.duration(WITHDRAW)));
+                    p
+                });
+                if s >= 1.0 && cycle.phase != CyclePhase::Stroke {
+                    self.withdraw_from = poses;
+                    self.advance(Stage::Done, t);
+                }
+            }
+            Stage::Done => {
+                poses = self.withdraw_from;
+            }
+        }
+        if !matches!(self.stage, Stage::Withdraw | Stage::Done) {
+            self.withdraw_from = poses;
+        }
+        for (rig, pose) in self.rigs.iter().zip(poses) {
+            sim.set_hand_target(rig.name, Some(pose), None, Some(&rig.support), None)?;
+        }
+        Ok(command)
+    }
+
+    /// The world pose of the sheet's front segment (the one the hands hold).
+    fn front_flange(&self, sim: &Simulation) -> Result<Pose, SimulationError> {
+        let (root, q, _) = sim.articulated_state(crate::workstation::SHEET)?;
+        let poses = prehensa_sim::kinematics::forward_kinematics(&self.sheet, q);
+        Ok(root.compose(&poses[poses.len() - 1]))
+    }
+
+    /// The stage's name, for progress lines.
+    pub fn stage_name(&self) -> &'static str {
+        match self.stage {
+            Stage::Settle => "settle",
+            Stage::Carry => "carry to the gauges",
+            Stage::Lower => "lay on the die",
+            Stage::Pedal => "pedal",
+            Stage::Stroke => "hold during the stroke",
+            Stage::Withdraw => "withdraw",
+            Stage::Done => "done",
+        }
+    }
+
+    /// The seeded grip offset, m (reported).
+    pub fn grip_jitter(&self) -> f64 {
+        self.grip_jitter
+    }
+
+    /// Where the sheet's back edge ends up against the gauge (world y), m.
+    pub fn gauge_back(&self) -> f64 {
+        self.gauge_back
+    }
+}
+
+/// Signed distance (m) from a point to the danger zone between the punch and the die: the slab
+/// of the die opening's width along the working length, from the die's shoulder plane up to the
+/// punch tip; negative inside.
+pub fn danger_distance(p: &Vector3<f64>, half_width: f64, half_length: f64, bottom: f64, top: f64) -> f64 {
+    let centre = Vector3::new(0.0, 0.0, 0.5 * (bottom + top));
+    let half = Vector3::new(half_length, half_width, 0.5 * (top - bottom).max(0.0));
+    let d = (p - centre).abs() - half;
+    let outside = d.map(|x| x.max(0.0)).norm();
+    let inside = d.max().min(0.0);
+    outside + inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn minimum_jerk_is_smooth_and_bounded() {
+        assert_eq!(minimum_jerk(-1.0), 0.0);
+        assert_eq!(minimum_jerk(2.0), 1.0);
+        assert!((minimum_jerk(0.5) - 0.5).abs() < 1e-15);
+        // Zero speed at both ends (finite differences).
+        let e = 1e-6;
+        assert!(minimum_jerk(e) / e < 1e-9 && (1.0 - minimum_jerk(1.0 - e)) / e < 1e-9);
+    }
+
+    #[test]
+    fn danger_distance_signs() {
+        // Zone: |y| ≤ 8 mm, |x| ≤ 1.5 m, z from 1.0 to 1.2.
+        assert!((danger_distance(&Vector3::new(0.0, 0.0, 1.1), 0.008, 1.5, 1.0, 1.2) + 0.008).abs() < 1e-12);
+        assert!((danger_distance(&Vector3::new(0.0, 0.05, 1.1), 0.008, 1.5, 1.0, 1.2) - 0.042).abs() < 1e-12);
+        assert!((danger_distance(&Vector3::new(0.0, 0.0, 1.3), 0.008, 1.5, 1.0, 1.2) - 0.1).abs() < 1e-12);
+    }
+}
