@@ -2,7 +2,8 @@
 //! `prehensa_hand::benchmarks` (`hand-free`, `grasp-rigid`, `grasp-soft`, `two-hands-sheet`,
 //! `sphere-plane`),
 //! `tracking` (palm and fingers following a fast recorded-style motion at 1 ms and 3 ms steps),
-//! `fem` and `collision`.
+//! `fem`, `collision` and `press-cycle` (a whole bending cycle of the bundled careful scenario:
+//! the operator's two padded hands, the sheet, the ram and the gauges in one step).
 
 use anyhow::{bail, Result};
 use clap::Args;
@@ -14,7 +15,7 @@ use crate::hand_args::HandArgs;
 /// Arguments of `prehensa bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scenes to run (available: hand-free, grasp-rigid, grasp-soft, two-hands-sheet, sphere-plane, tracking, fem, collision).
+    /// Scenes to run (available: hand-free, grasp-rigid, grasp-soft, two-hands-sheet, sphere-plane, tracking, fem, collision, press-cycle).
     #[arg(default_values_t = vec!["hand-free".to_string(), "grasp-rigid".to_string(), "grasp-soft".to_string()])]
     scenes: Vec<String>,
     /// Timed steps per stepped scene (after a warm-up of a tenth of it).
@@ -39,6 +40,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut hand_press: Option<HandPressBench> = None;
     let mut hand_press_self: Option<HandPressBench> = None;
     let mut stepped: Vec<SceneBench> = Vec::new();
+    let mut press_cycle: Option<prehensa_press::trial::TrialResult> = None;
     for scene in &args.scenes {
         match scene.as_str() {
             name if SCENES.contains(&name) => stepped.extend(run_scene(name, &hand, args.steps)?),
@@ -58,7 +60,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 hand_press = Some(hand_press_bench(&hand, false)?);
                 hand_press_self = Some(hand_press_bench(&hand, true)?);
             }
-            other => bail!("unknown bench scene '{other}' (available: {}, tracking, fem, collision)", SCENES.join(", ")),
+            "press-cycle" => {
+                let scenario = crate::run::bundled_scenario()?;
+                press_cycle = Some(prehensa_press::trial::run_trial(&scenario, |_| {})?);
+            }
+            other => bail!("unknown bench scene '{other}' (available: {}, tracking, fem, collision, press-cycle)", SCENES.join(", ")),
         }
     }
     if args.json {
@@ -87,6 +93,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
             list.push(serde_json::json!({
                 "name": name, "median_step_s": h.median_s, "p99_step_s": h.p99_s, "contacts": h.mean_contacts,
                 "max_contacts": h.max_contacts, "surface_nodes": h.nodes, "world_shapes": h.shapes,
+            }));
+        }
+        if let Some(t) = &press_cycle {
+            list.push(serde_json::json!({
+                "name": "press-cycle", "median_step_s": t.step_median, "p99_step_s": t.step_p99, "max_step_s": t.step_max,
+                "simulated_s": t.simulated, "wall_s": t.wall, "real_time_factor": t.real_time_factor(), "unconverged_steps": t.unconverged_steps,
             }));
         }
         println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "scenes": list, "cases": cases }))?);
@@ -118,6 +130,18 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 println!("{:<22} heap allocations per timed step: {a}", "");
             }
         }
+    }
+    if let Some(t) = &press_cycle {
+        println!(
+            "press-cycle (bundled careful scenario, one bend, both padded hands): {:.2} s simulated in {:.2} s, real-time factor {:.2}; step median {:.0} µs, p99 {:.0} µs, largest {:.0} µs; {} unconverged steps",
+            t.simulated,
+            t.wall,
+            t.real_time_factor(),
+            t.step_median * 1e6,
+            t.step_p99 * 1e6,
+            t.step_max * 1e6,
+            t.unconverged_steps
+        );
     }
     for (label, h) in [("pads against the world", &hand_press), ("pads against the world and each other", &hand_press_self)] {
         let Some(h) = h else { continue };

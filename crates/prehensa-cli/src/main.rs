@@ -3,11 +3,13 @@
 mod bench;
 mod experiment;
 mod export;
+mod foundation;
 mod hand_args;
 mod plot;
 mod press;
 mod run;
 mod stability;
+mod trial_report;
 
 use clap::{Parser, Subcommand};
 
@@ -27,8 +29,10 @@ struct Cli {
 enum Command {
     /// Write a hand model as URDF, MJCF or a Prehensa model file (TOML).
     Export(export::ExportArgs),
-    /// Run the main job and print its report (today: the foundation pipeline, see README).
+    /// Run a press-brake scenario (the bundled default without one) and write its summary and report.
     Run(run::RunArgs),
+    /// The hand pipeline end to end (models, anthropometry, tracking, pinch, grasp, exports) and its report.
+    Foundation(foundation::FoundationArgs),
     /// Print the thesis's gain table (Table III.4) for a sampling period and mass.
     Gains(stability::GainsArgs),
     /// Stability verdicts, discrete poles and spectral radius of a coupling under a scheme.
@@ -54,6 +58,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Export(args) => export::run(args),
         Command::Run(args) => run::run(args),
+        Command::Foundation(args) => foundation::run(args),
         Command::Gains(args) => stability::gains(args),
         Command::Stability(args) => stability::stability(args),
         Command::Bench(args) => bench::run(args),

@@ -197,27 +197,6 @@ fn pose_from(r: &mut Reader, t: &Table, prefix: &str, pos_key: &str, rpy_key: &s
     Some(Pose::from_xyz_rpy(Vector3::from(pos?), Vector3::from(rpy?).map(f64::to_radians)))
 }
 
-fn entries<'t>(r: &mut Reader, root: &'t Table, key: &str) -> Vec<(String, &'t Table)> {
-    match root.get(key) {
-        None => Vec::new(),
-        Some(Value::Array(items)) => items
-            .iter()
-            .enumerate()
-            .filter_map(|(i, v)| match v {
-                Value::Table(t) => Some((format!("{key}[{i}]"), t)),
-                other => {
-                    r.problem(&format!("{key}[{i}]"), format!("expected a table, got {}", other.type_str()));
-                    None
-                }
-            })
-            .collect(),
-        Some(other) => {
-            r.problem(key, format!("expected an array of tables ([[{key}]]), got {}", other.type_str()));
-            Vec::new()
-        }
-    }
-}
-
 impl Scene {
     /// An empty scene with a 1 ms step and gravity along −z.
     pub fn new() -> Scene {
@@ -299,7 +278,7 @@ impl Scene {
             "pads",
             "self_collision",
         ];
-        for (p, t) in entries(&mut r, &root, "hand") {
+        for (p, t) in r.array_of_tables(&root, "hand") {
             r.unknown_keys(t, &p, &hand_keys);
             let name = r.string(t, &p, "name");
             let side = r.choice(t, &p, "side", Some("right"), Side::parse, "\"right\" or \"left\"");
@@ -346,7 +325,7 @@ impl Scene {
         }
         let body_keys =
             ["name", "shape", "size_m", "radius_m", "length_m", "file", "scale", "profile_m", "mass_kg", "position_m", "rpy_deg", "device", "material"];
-        for (p, t) in entries(&mut r, &root, "body") {
+        for (p, t) in r.array_of_tables(&root, "body") {
             r.unknown_keys(t, &p, &body_keys);
             let name = r.string(t, &p, "name");
             let shape = read_shape(&mut r, t, &p, folder, &["box", "sphere", "cylinder", "mesh", "prism"]).map(|s| match s {
@@ -374,7 +353,7 @@ impl Scene {
             }
         }
         let fixed_keys = ["name", "shape", "size_m", "radius_m", "length_m", "file", "scale", "profile_m", "position_m", "rpy_deg", "material"];
-        for (p, t) in entries(&mut r, &root, "fixed") {
+        for (p, t) in r.array_of_tables(&root, "fixed") {
             r.unknown_keys(t, &p, &fixed_keys);
             let name = r.string(t, &p, "name");
             let shape = read_shape(&mut r, t, &p, folder, &["plane", "box", "sphere", "cylinder", "capsule", "mesh", "prism"]);
@@ -384,7 +363,7 @@ impl Scene {
                 scene.add_fixed(SceneFixed { name, shape, pose, material });
             }
         }
-        for (p, t) in entries(&mut r, &root, "friction") {
+        for (p, t) in r.array_of_tables(&root, "friction") {
             r.unknown_keys(t, &p, &["a", "b", "static", "dynamic"]);
             let a = r.string(t, &p, "a");
             let b = r.string(t, &p, "b");

@@ -9,5 +9,7 @@ pub mod machine;
 pub mod machine_file;
 pub mod operator;
 pub mod ram;
+pub mod scenario;
 pub mod sheet;
+pub mod trial;
 pub mod workstation;

@@ -185,16 +185,7 @@ fn read_axis(r: &mut Reader, gauge: &Table, key: &str) -> Option<GaugeAxis> {
 fn read_gauge(r: &mut Reader, root: &Table) -> Option<BackGauge> {
     let t = r.table(root, "", "back_gauge")?;
     r.unknown_keys(t, "back_gauge", &GAUGE_KEYS);
-    let positions = match r.get(t, "back_gauge", "finger_positions_mm") {
-        Some(toml::Value::Array(items)) if !items.is_empty() && items.iter().all(|v| Reader::as_number(v).is_some_and(f64::is_finite)) => {
-            Some(items.iter().filter_map(Reader::as_number).map(|x| x * 1e-3).collect::<Vec<_>>())
-        }
-        Some(other) => {
-            r.problem("back_gauge.finger_positions_mm", format!("expected a non-empty array of positions in mm, got {other}"));
-            None
-        }
-        None => None,
-    };
+    let positions = r.number_list(t, "back_gauge", "finger_positions_mm").map(|p| p.iter().map(|x| x * 1e-3).collect::<Vec<_>>());
     let size = r.numbers::<3>(t, "back_gauge", "finger_size_mm");
     if size.is_some_and(|s| s.iter().any(|x| !(*x > 0.0))) {
         r.problem("back_gauge.finger_size_mm", "expected three positive sizes in mm");
@@ -206,22 +197,13 @@ fn read_gauge(r: &mut Reader, root: &Table) -> Option<BackGauge> {
 }
 
 fn read_supports(r: &mut Reader, root: &Table) -> Option<Vec<SheetSupport>> {
-    let Some(value) = root.get("supports") else {
+    if !root.contains_key("supports") {
         return Some(Vec::new());
-    };
-    let toml::Value::Array(items) = value else {
-        r.problem("supports", format!("expected an array of tables ([[supports]]), got {}", value.type_str()));
-        return None;
-    };
+    }
+    let items = r.array_of_tables(root, "supports");
     let mut out = Vec::new();
     let mut ok = true;
-    for (i, item) in items.iter().enumerate() {
-        let p = format!("supports[{i}]");
-        let toml::Value::Table(t) = item else {
-            r.problem(&p, format!("expected a table, got {}", item.type_str()));
-            ok = false;
-            continue;
-        };
+    for (p, t) in items {
         r.unknown_keys(t, &p, &SUPPORT_KEYS);
         let position = mm(r.number(t, &p, "position_mm"));
         let length = mm(r.positive(t, &p, "length_mm", "length in mm"));

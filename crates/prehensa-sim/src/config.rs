@@ -245,4 +245,40 @@ impl Reader {
         }
         rows
     }
+
+    /// The tables of an array of tables (`[[key]]`) with their dotted paths (`key[i]`); none
+    /// when the key is absent.
+    pub fn array_of_tables<'t>(&mut self, root: &'t Table, key: &str) -> Vec<(String, &'t Table)> {
+        match root.get(key) {
+            None => Vec::new(),
+            Some(Value::Array(items)) => items
+                .iter()
+                .enumerate()
+                .filter_map(|(i, v)| match v {
+                    Value::Table(t) => Some((format!("{key}[{i}]"), t)),
+                    other => {
+                        self.problem(&format!("{key}[{i}]"), format!("expected a table, got {}", other.type_str()));
+                        None
+                    }
+                })
+                .collect(),
+            Some(other) => {
+                self.problem(key, format!("expected an array of tables ([[{key}]]), got {}", other.type_str()));
+                Vec::new()
+            }
+        }
+    }
+
+    /// A non-empty array of finite numbers.
+    pub fn number_list(&mut self, table: &Table, prefix: &str, key: &str) -> Option<Vec<f64>> {
+        let v = self.get(table, prefix, key)?;
+        let values: Option<Vec<f64>> = match v {
+            Value::Array(items) if !items.is_empty() => items.iter().map(|x| Self::as_number(x).filter(|x| x.is_finite())).collect(),
+            _ => None,
+        };
+        if values.is_none() {
+            self.problem(&Self::path(prefix, key), format!("expected a non-empty array of finite numbers, got {v}"));
+        }
+        values
+    }
 }

@@ -1,0 +1,315 @@
+//! Reading a scenario (a work situation to run): the machine, where its movable pieces sit for
+//! this part, the part and its bending programme, the operator, the protective devices, the
+//! duration and the seed. TOML, format in docs/scenarios.md; every problem reported at once
+//! with the file and field.
+
+use std::path::{Path, PathBuf};
+
+use prehensa_hand::{Hand, Sex, Side};
+use prehensa_sim::config::{ConfigError, Problem, Reader};
+use toml::Table;
+
+use crate::cycle::Bend;
+use crate::machine::Machine;
+use crate::machine_file::{default_machine, load_machine};
+use crate::operator::OperatorParams;
+use crate::sheet::Part;
+
+/// What these files are called in messages.
+const WHAT: &str = "scenario";
+
+const TOP_KEYS: [&str; 10] = ["name", "description", "machine", "duration_s", "seed", "timestep_ms", "layout", "part", "programme", "operator"];
+const LAYOUT_KEYS: [&str; 2] = ["gauge_fingers_mm", "supports_mm"];
+const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
+const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
+const OPERATOR_KEYS: [&str; 6] = ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm"];
+const HAND_KEYS: [&str; 2] = ["sex", "percentile"];
+
+/// A hand of the operator: sex and percentile of hand length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HandChoice {
+    pub sex: Sex,
+    pub percentile: f64,
+}
+
+/// The operator of a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OperatorChoice {
+    pub right: HandChoice,
+    pub left: HandChoice,
+    pub params: OperatorParams,
+    /// Distance between the hands' centres, m.
+    pub hands_apart: f64,
+}
+
+/// A scenario ready to run (SI units).
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    /// The machine with this scenario's layout applied (gauge fingers, supports).
+    pub machine: Machine,
+    /// Where the machine came from (a file, or the bundled default).
+    pub machine_source: String,
+    pub part: Part,
+    pub programme: Vec<Bend>,
+    pub operator: OperatorChoice,
+    /// Simulated time, s.
+    pub duration: f64,
+    pub seed: u64,
+    /// Step, s.
+    pub timestep: f64,
+    /// The file's text as read (stored with every trial).
+    pub text: String,
+}
+
+impl HandChoice {
+    /// The hand model of this choice.
+    pub fn build(&self, side: Side) -> Result<Hand, prehensa_hand::HandError> {
+        Hand::from_anthropometry(side, None, Some((self.sex, self.percentile)))
+    }
+}
+
+fn mm(x: Option<f64>) -> Option<f64> {
+    x.map(|v| v * 1e-3)
+}
+
+fn read_hand(r: &mut Reader, t: &Table, key: &str) -> Option<HandChoice> {
+    let h = r.table(t, "operator", key)?;
+    let p = Reader::path("operator", key);
+    r.unknown_keys(h, &p, &HAND_KEYS);
+    let sex = r.choice(
+        h,
+        &p,
+        "sex",
+        Some("male"),
+        |s| match s {
+            "male" => Some(Sex::Male),
+            "female" => Some(Sex::Female),
+            _ => None,
+        },
+        "\"male\" or \"female\"",
+    );
+    let percentile = if h.contains_key("percentile") { r.number_in(h, &p, "percentile", 1.0, 99.0, "a percentile") } else { Some(50.0) };
+    Some(HandChoice { sex: sex?, percentile: percentile? })
+}
+
+fn read_part(r: &mut Reader, root: &Table) -> Option<Part> {
+    let t = r.table(root, "", "part")?;
+    r.unknown_keys(t, "part", &PART_KEYS);
+    let thickness = mm(r.positive(t, "part", "thickness_mm", "thickness in mm"));
+    let width = mm(r.positive(t, "part", "width_mm", "width in mm"));
+    let depth = mm(r.positive(t, "part", "depth_mm", "depth in mm"));
+    let density = r.positive_or(t, "part", "density_kg_m3", "density in kg/m³", 7850.0);
+    let uts = r.positive(t, "part", "uts_mpa", "ultimate tensile strength in MPa").map(|x| x * 1e6);
+    let material = if t.contains_key("material") { r.string(t, "part", "material") } else { Some("steel".into()) };
+    let bend_lines: Option<Vec<f64>> = r.number_list(t, "part", "bend_lines_mm").map(|v| v.iter().map(|x| x * 1e-3).collect());
+    let part = Part { thickness: thickness?, width: width?, depth: depth?, density: density?, uts: uts?, bend_lines: bend_lines?, material: material? };
+    if let Err(e) = part.validate() {
+        r.problem("part", e.0);
+        return None;
+    }
+    Some(part)
+}
+
+/// Reads a scenario's text; `file` names it in messages and `folder` resolves its machine path.
+pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario, ConfigError> {
+    let root: Table = Reader::parse(text).map_err(|p| ConfigError { file: file.into(), what: WHAT, problems: vec![p] })?;
+    let mut r = Reader::new();
+    r.unknown_keys(&root, "", &TOP_KEYS);
+    let name = r.string(&root, "", "name");
+    let description = if root.contains_key("description") { r.string(&root, "", "description") } else { Some(String::new()) };
+    let duration = r.number_in(&root, "", "duration_s", 0.1, 3600.0, "a duration in s");
+    let seed = match root.get("seed") {
+        None => Some(0),
+        Some(toml::Value::Integer(i)) if *i >= 0 => Some(*i as u64),
+        Some(other) => {
+            r.problem("seed", format!("expected a whole number ≥ 0, got {other}"));
+            None
+        }
+    };
+    let timestep =
+        if root.contains_key("timestep_ms") { r.number_in(&root, "", "timestep_ms", 0.1, 10.0, "a step in ms").map(|x| x * 1e-3) } else { Some(1e-3) };
+    // The machine: "default" is the bundled one, anything else a file beside the scenario.
+    let machine_name = r.string(&root, "", "machine");
+    let mut machine_source = String::new();
+    let mut machine = match machine_name.as_deref() {
+        Some("default") => {
+            machine_source = "bundled default (models/press-brake-default.toml)".into();
+            Some(default_machine())
+        }
+        Some(path) => {
+            let full: PathBuf = folder.join(path);
+            machine_source = full.display().to_string();
+            match load_machine(&full) {
+                Ok(m) => Some(m),
+                Err(e) => {
+                    for p in e.problems {
+                        r.problem(&format!("machine ({}) {}", e.file, p.field), p.message);
+                    }
+                    None
+                }
+            }
+        }
+        None => None,
+    };
+    if let Some(layout) = r.table_if_present(&root, "", "layout") {
+        r.unknown_keys(layout, "layout", &LAYOUT_KEYS);
+        if layout.contains_key("gauge_fingers_mm") {
+            if let (Some(v), Some(m)) = (r.number_list(layout, "layout", "gauge_fingers_mm"), machine.as_mut()) {
+                m.back_gauge.finger_positions = v.iter().map(|x| x * 1e-3).collect();
+            }
+        }
+        if layout.contains_key("supports_mm") {
+            if let (Some(v), Some(m)) = (r.number_list(layout, "layout", "supports_mm"), machine.as_mut()) {
+                if v.len() != m.supports.len() {
+                    r.problem("layout.supports_mm", format!("expected one position per support of the machine ({}), got {}", m.supports.len(), v.len()));
+                } else {
+                    for (s, x) in m.supports.iter_mut().zip(v) {
+                        s.position = x * 1e-3;
+                    }
+                }
+            }
+        }
+    }
+    let part = read_part(&mut r, &root);
+    let mut programme = Vec::new();
+    let bends = r.array_of_tables(&root, "programme");
+    if bends.is_empty() && !root.contains_key("programme") {
+        r.problem("programme", "missing (one [[programme]] table per bend)");
+    }
+    for (p, t) in &bends {
+        r.unknown_keys(t, p, &BEND_KEYS);
+        let x = mm(r.positive(t, p, "gauge_x_mm", "back-gauge X in mm"));
+        let rr = mm(if t.contains_key("gauge_r_mm") { r.number(t, p, "gauge_r_mm") } else { Some(0.0) });
+        let angle = r.number_in(t, p, "angle_deg", 1.0, 179.0, "an included angle in degrees").map(f64::to_radians);
+        if let (Some(gauge_x), Some(gauge_r), Some(angle)) = (x, rr, angle) {
+            programme.push(Bend { gauge_x, gauge_r, angle });
+        }
+    }
+    // What the machine and the part allow.
+    if let (Some(m), Some(part)) = (&machine, &part) {
+        for (i, b) in programme.iter().enumerate() {
+            let p = format!("programme[{i}]");
+            if let Err(e) = crate::ram::Stroke::for_bend(m, part.thickness, b.angle) {
+                r.problem(&Reader::path(&p, "angle_deg"), format!("not reachable with these tools: {e}"));
+            }
+            let (lo, hi) = m.back_gauge.x.range;
+            if !(b.gauge_x >= lo && b.gauge_x <= hi) {
+                r.problem(
+                    &Reader::path(&p, "gauge_x_mm"),
+                    format!("expected within the gauge's X travel [{}, {}] mm, got {} mm", lo * 1e3, hi * 1e3, b.gauge_x * 1e3),
+                );
+            }
+        }
+        if programme.len() > 1 {
+            r.problem(
+                "programme",
+                format!(
+                    "{} bends: the scripted operator places a flat part once and does not yet re-grasp and turn it between bends; give one bend",
+                    programme.len()
+                ),
+            );
+        }
+        if let Some(first) = programme.first() {
+            if !part.bend_lines.iter().any(|y| (y - first.gauge_x).abs() < 1e-6) {
+                r.problem(
+                    "programme[0].gauge_x_mm",
+                    format!(
+                        "expected the distance of one of the part's bend lines from its back edge ({:?} mm), got {} mm",
+                        part.bend_lines.iter().map(|y| y * 1e3).collect::<Vec<_>>(),
+                        first.gauge_x * 1e3
+                    ),
+                );
+            }
+        }
+    }
+    let operator = read_operator(&mut r, &root, seed.unwrap_or(0));
+    r.finish(file, WHAT)?;
+    let missing = || ConfigError { file: file.into(), what: WHAT, problems: vec![Problem { field: "(file)".into(), message: "incomplete scenario".into() }] };
+    Ok(Scenario {
+        name: name.ok_or_else(missing)?,
+        description: description.ok_or_else(missing)?,
+        machine: machine.ok_or_else(missing)?,
+        machine_source,
+        part: part.ok_or_else(missing)?,
+        programme,
+        operator: operator.ok_or_else(missing)?,
+        duration: duration.ok_or_else(missing)?,
+        seed: seed.ok_or_else(missing)?,
+        timestep: timestep.ok_or_else(missing)?,
+        text: text.to_string(),
+    })
+}
+
+fn read_operator(r: &mut Reader, root: &Table, seed: u64) -> Option<OperatorChoice> {
+    let t = r.table(root, "", "operator")?;
+    r.unknown_keys(t, "operator", &OPERATOR_KEYS);
+    let right = read_hand(r, t, "right_hand");
+    let left = read_hand(r, t, "left_hand");
+    let speed = if t.contains_key("speed") { r.number_in(t, "operator", "speed", 0.2, 3.0, "a speed factor") } else { Some(1.0) };
+    let reaction = if t.contains_key("reaction_time_s") { r.number_in(t, "operator", "reaction_time_s", 0.0, 5.0, "a reaction time in s") } else { Some(0.4) };
+    let carefulness = r.number_in(t, "operator", "carefulness", 0.0, 1.0, "a carefulness");
+    let apart = if t.contains_key("hands_apart_mm") {
+        r.number_in(t, "operator", "hands_apart_mm", 200.0, 1500.0, "a distance in mm").map(|x| x * 1e-3)
+    } else {
+        Some(0.42)
+    };
+    Some(OperatorChoice {
+        right: right?,
+        left: left?,
+        params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed },
+        hands_apart: apart?,
+    })
+}
+
+/// Reads a scenario file.
+pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => parse_scenario(&text, &file, path.parent().unwrap_or(Path::new("."))),
+        Err(e) => Err(ConfigError { file, what: WHAT, problems: vec![Problem { field: "(file)".into(), message: format!("cannot read: {e}") }] }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CAREFUL: &str = include_str!("../../../scenarios/careful-single-bend.toml");
+
+    #[test]
+    fn the_bundled_scenario_reads() {
+        let s = parse_scenario(CAREFUL, "careful.toml", Path::new(".")).unwrap();
+        assert_eq!(s.programme.len(), 1);
+        assert_eq!(s.machine.back_gauge.finger_positions, vec![-0.15, 0.15]);
+        // 0.002 × 0.5 × 0.4 m of steel at 7850 kg/m³.
+        assert!((s.part.mass() - 7850.0 * 0.002 * 0.5 * 0.4).abs() < 1e-12);
+        assert_eq!(s.operator.params.seed, 7);
+    }
+
+    #[test]
+    fn every_problem_is_named() {
+        let bad = CAREFUL
+            .replace("thickness_mm = 2", "thickness_mm = -2")
+            .replace("angle_deg = 90", "angle_deg = 40")
+            .replace("carefulness = 1.0", "carefulness = 3")
+            .replace("sex = \"male\", percentile = 50 }\nleft_hand", "sex = \"robot\", percentile = 50 }\nleft_hand")
+            .replace("supports_mm = [-80, 80]", "supports_mm = [-80, 80, 0]")
+            .replace("seed = 7", "seed = 7\ncolour = 1");
+        let e = parse_scenario(&bad, "bad.toml", Path::new(".")).unwrap_err();
+        let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
+        for f in ["colour", "part.thickness_mm", "operator.carefulness", "operator.right_hand.sex", "layout.supports_mm"] {
+            assert!(fields.contains(&f), "{f} not in {fields:?}");
+        }
+        assert!(e.to_string().starts_with("bad.toml: "));
+        // An unreachable angle (the 88° tools) and a gauge that matches no bend line.
+        let e = parse_scenario(&CAREFUL.replace("angle_deg = 90", "angle_deg = 60").replace("gauge_x_mm = 100", "gauge_x_mm = 120"), "b.toml", Path::new("."))
+            .unwrap_err();
+        let text = e.to_string();
+        assert!(text.contains("programme[0].angle_deg") && text.contains("programme[0].gauge_x_mm"), "{text}");
+        // A missing machine file is named with the scenario's field.
+        let e = parse_scenario(&CAREFUL.replace("machine = \"default\"", "machine = \"no-such-machine.toml\""), "c.toml", Path::new(".")).unwrap_err();
+        assert!(e.to_string().contains("cannot read"), "{e}");
+    }
+}

@@ -1,0 +1,283 @@
+//! Running a scenario: the workstation, the operator's hands and the bending cycle stepped
+//! together to the scenario's end, with what a trial measures — bends and their angles, where
+//! the sheet was put, whether it fell, each fingertip's smallest distance to the danger zone
+//! under the punch, the push of the rising flange on the hands, step times and the real-time
+//! factor — and a timeline for the report.
+
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use prehensa_hand::controllers::FingerControl;
+use prehensa_hand::simulation::{Simulation, SimulationError};
+use prehensa_hand::Side;
+use prehensa_sim::stats::{median, percentile};
+use prehensa_sim::step::StepReport;
+use prehensa_sim::Pose;
+
+use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
+use crate::operator::{danger_distance, HandRig, RigError, ScriptedOperator, Stage, LEFT, RIGHT};
+use crate::ram::RamPhase;
+use crate::scenario::Scenario;
+use crate::workstation::{punch_half_width, punch_tip_height, scene, shoulder_height, WorkstationError, SHEET};
+
+/// The fingers, in the order of `fingertip_positions`.
+pub const FINGERS: [&str; 5] = ["thumb", "index", "middle", "ring", "little"];
+
+/// Timeline samples per simulated second.
+const SAMPLES_PER_SECOND: f64 = 100.0;
+
+/// Why a trial could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum TrialError {
+    #[error(transparent)]
+    Workstation(#[from] WorkstationError),
+    #[error(transparent)]
+    Rig(#[from] RigError),
+    #[error(transparent)]
+    Hand(#[from] prehensa_hand::HandError),
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    #[error(transparent)]
+    Cycle(#[from] CycleError),
+    #[error("the sheet: {0}")]
+    Part(#[from] crate::sheet::PartError),
+}
+
+/// One sample of the trial's timeline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Ram travel from top dead centre, m, and its speed down, m/s.
+    pub ram_travel: f64,
+    pub ram_speed: f64,
+    /// The sheet's first fold, rad.
+    pub fold: f64,
+    /// The smallest fingertip distance to the danger zone, m.
+    pub fingertip_distance: f64,
+    /// The sheet's push on the hands, N.
+    pub hands_force: f64,
+}
+
+/// What a trial found.
+#[derive(Clone, Debug)]
+pub struct TrialResult {
+    pub bends: Vec<BendRecord>,
+    pub misplaced_bends: usize,
+    /// Whether the sheet fell off the workstation.
+    pub sheet_dropped: bool,
+    /// The sheet's back edge from the gauge stops when the pedal was pressed, m (None: never).
+    pub placement_error: Option<f64>,
+    /// Per hand (right, left) and finger, the smallest distance to the danger zone, m, and when.
+    pub smallest_distance: [[(f64, f64); 5]; 2],
+    /// The largest push of the sheet on the hands while the punch was in it, N.
+    pub flange_on_hands: f64,
+    /// Step wall times, s: median, 99th percentile, largest.
+    pub step_median: f64,
+    pub step_p99: f64,
+    pub step_max: f64,
+    pub simulated: f64,
+    pub wall: f64,
+    /// Steps whose solve hit its sweep limit.
+    pub unconverged_steps: usize,
+    pub timeline: Vec<Sample>,
+}
+
+impl TrialResult {
+    /// Simulated time over wall time.
+    pub fn real_time_factor(&self) -> f64 {
+        self.simulated / self.wall.max(1e-12)
+    }
+
+    /// The smallest fingertip distance over both hands, m.
+    pub fn smallest_fingertip_distance(&self) -> f64 {
+        self.smallest_distance.iter().flatten().map(|d| d.0).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Progress reported while a trial runs.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub time: f64,
+    pub duration: f64,
+    pub bends_done: usize,
+    pub bends: usize,
+    pub real_time_factor: f64,
+    pub stage: &'static str,
+}
+
+/// Runs `scenario` to its end, calling `progress` every half simulated second.
+pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Result<TrialResult, TrialError> {
+    let machine = &scenario.machine;
+    let part = &scenario.part;
+    let zs = shoulder_height(machine);
+    let first = &scenario.programme[0];
+    let half_apart = 0.5 * scenario.operator.hands_apart;
+    // Each thumb held past the sheet's side edge: the right hand on the operator's left.
+    let rigs = [
+        HandRig::new(RIGHT, scenario.operator.right.build(Side::Right)?, -half_apart)?,
+        HandRig::new(LEFT, scenario.operator.left.build(Side::Left)?, half_apart)?,
+    ];
+    let mut operator =
+        ScriptedOperator::new(scenario.operator.params.clone(), rigs, part.multibody(SHEET)?, zs, part.thickness, -first.gauge_x, 0.5 * machine.die.width);
+    let (y0, z0) = operator.sheet_start();
+    let mut sc = scene(machine, part, Pose::from_translation(Vector3::new(0.0, y0, z0)), (first.gauge_x, first.gauge_r), scenario.timestep)?;
+    let initial = operator.initial();
+    for (rig, (pose, _)) in operator.rigs.iter().zip(&initial) {
+        sc.add_hand(rig.name, rig.hand.clone(), FingerControl::JointPd, 1.0, 1.0, *pose);
+    }
+    let mut sim = Simulation::new(&sc)?;
+    for (rig, (_, q)) in operator.rigs.iter().zip(&initial) {
+        sim.place_hand(rig.name, q)?;
+    }
+    let mut cycle = BendingCycle::new(machine.clone(), part.clone(), scenario.programme.clone(), (first.gauge_x, first.gauge_r))?;
+    let mut report = StepReport::default();
+    let steps = (scenario.duration / scenario.timestep).round() as usize;
+    let mut step_times = Vec::with_capacity(steps);
+    let mut result = TrialResult {
+        bends: Vec::new(),
+        misplaced_bends: 0,
+        sheet_dropped: false,
+        placement_error: None,
+        smallest_distance: [[(f64::INFINITY, 0.0); 5]; 2],
+        flange_on_hands: 0.0,
+        step_median: 0.0,
+        step_p99: 0.0,
+        step_max: 0.0,
+        simulated: 0.0,
+        wall: 0.0,
+        unconverged_steps: 0,
+        timeline: Vec::new(),
+    };
+    let half_width = punch_half_width(&machine.punch);
+    let half_length = 0.5 * machine.frame.working_length;
+    let sample_every = ((1.0 / SAMPLES_PER_SECOND) / scenario.timestep).round().max(1.0) as usize;
+    let progress_every = (0.5 / scenario.timestep).round().max(1.0) as usize;
+    let start = Instant::now();
+    for k in 0..steps {
+        let t = sim.time();
+        let step_start = Instant::now();
+        let command = operator.step(t, &cycle, &mut sim)?;
+        if command.run && result.placement_error.is_none() {
+            let (root, _, _) = sim.articulated_state(SHEET)?;
+            result.placement_error = Some((root.translation.y + first.gauge_x).abs());
+        }
+        let travel_before = cycle.ram.state.position;
+        cycle.step(&mut sim, command, &mut report)?;
+        step_times.push(step_start.elapsed().as_secs_f64());
+        if !report.solver.converged {
+            result.unconverged_steps += 1;
+        }
+        // Measurements.
+        let (root, q, _) = sim.articulated_state(SHEET)?;
+        if root.translation.z < zs - 0.05 {
+            result.sheet_dropped = true;
+        }
+        let fold = q.first().copied().unwrap_or(0.0);
+        let top = punch_tip_height(machine, cycle.ram.state.position);
+        let mut nearest = f64::INFINITY;
+        for (h, name) in [RIGHT, LEFT].iter().enumerate() {
+            let state = sim.hand_state(name)?;
+            let tips = sim.hand(name)?.fingertip_positions(&state.q)?;
+            for (f, p) in tips.iter().enumerate() {
+                let d = danger_distance(&state.palm_pose.transform_point(p), half_width, half_length, zs, top);
+                nearest = nearest.min(d);
+                if d < result.smallest_distance[h][f].0 {
+                    result.smallest_distance[h][f] = (d, t);
+                }
+            }
+        }
+        let mut hands_force = 0.0;
+        for c in &report.contacts {
+            let (a, b) = sim.contact_sides(c);
+            let sheet = a.starts_with(SHEET) || b.starts_with(SHEET);
+            let hand = [RIGHT, LEFT].iter().any(|n| a.starts_with(n) || b.starts_with(n));
+            if sheet && hand {
+                hands_force += c.force;
+            }
+        }
+        if matches!(cycle.ram.phase, RamPhase::Bending) {
+            result.flange_on_hands = result.flange_on_hands.max(hands_force);
+        }
+        if k % sample_every == 0 {
+            result.timeline.push(Sample {
+                time: t,
+                ram_travel: cycle.ram.state.position,
+                ram_speed: (cycle.ram.state.position - travel_before) / scenario.timestep,
+                fold,
+                fingertip_distance: nearest,
+                hands_force,
+            });
+        }
+        if k % progress_every == 0 {
+            progress(&Progress {
+                time: t,
+                duration: scenario.duration,
+                bends_done: cycle.records.iter().filter(|r| r.finished_at.is_finite()).count(),
+                bends: scenario.programme.len(),
+                real_time_factor: t / start.elapsed().as_secs_f64().max(1e-9),
+                stage: operator.stage_name(),
+            });
+        }
+        if cycle.phase == CyclePhase::Finished && operator.stage == Stage::Done && t > 0.5 {
+            // The part is done and the hands are away: the trial ends early.
+            break;
+        }
+    }
+    result.wall = start.elapsed().as_secs_f64();
+    result.simulated = sim.time();
+    result.bends = cycle.records.clone();
+    result.misplaced_bends = cycle.misplaced_bends;
+    result.step_median = median(&mut step_times.clone());
+    result.step_p99 = percentile(&mut step_times.clone(), 99.0);
+    result.step_max = step_times.iter().copied().fold(0.0, f64::max);
+    Ok(result)
+}
+
+/// The summary of a trial as JSON (format in docs/scenarios.md).
+pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Value {
+    use serde_json::json;
+    let finite = |x: f64| if x.is_finite() { json!(x) } else { serde_json::Value::Null };
+    let bends: Vec<_> = result
+        .bends
+        .iter()
+        .map(|b| {
+            json!({
+                "programmed_angle_deg": b.programmed_angle.to_degrees(),
+                "reached_angle_deg": finite(b.reached_angle.to_degrees()),
+                "angle_error_deg": finite((b.reached_angle - b.programmed_angle).to_degrees()),
+                "bend_line_from_punch_mm": finite(b.position_error * 1e3),
+                "started_s": b.started_at,
+                "finished_s": finite(b.finished_at),
+                "cycle_time_s": finite(b.finished_at - b.started_at),
+            })
+        })
+        .collect();
+    let distances = |h: usize| -> serde_json::Value {
+        FINGERS
+            .iter()
+            .enumerate()
+            .map(|(f, name)| ((*name).to_string(), json!({"mm": result.smallest_distance[h][f].0 * 1e3, "at_s": result.smallest_distance[h][f].1})))
+            .collect::<serde_json::Map<_, _>>()
+            .into()
+    };
+    json!({
+        "scenario": scenario.name,
+        "machine": scenario.machine_source,
+        "seed": scenario.seed,
+        "version": env!("CARGO_PKG_VERSION"),
+        "duration_s": scenario.duration,
+        "simulated_s": result.simulated,
+        "bends_programmed": scenario.programme.len(),
+        "bends_completed": result.bends.iter().filter(|b| b.finished_at.is_finite() && b.position_error <= 0.25 * scenario.machine.die.opening).count(),
+        "misplaced_bends": result.misplaced_bends,
+        "bends": bends,
+        "sheet_dropped": result.sheet_dropped,
+        "placement_error_mm": result.placement_error.map(|e| e * 1e3),
+        "smallest_fingertip_distance_mm": {"right": distances(0), "left": distances(1), "overall": result.smallest_fingertip_distance() * 1e3},
+        "largest_push_of_the_sheet_on_the_hands_n": result.flange_on_hands,
+        "step_time_us": {"median": result.step_median * 1e6, "p99": result.step_p99 * 1e6, "max": result.step_max * 1e6},
+        "unconverged_steps": result.unconverged_steps,
+        "real_time_factor": result.real_time_factor(),
+    })
+}
