@@ -4,9 +4,13 @@
 //!
 //! Sheet frame: x along the bend lines (centred on the sheet's width), y across them from the
 //! first edge (0) to the far edge (`depth`), z normal, the mid-plane at z = 0. Each hinge lies on
-//! the mid-plane at its bend line: a sharp fold, where the real bend has an arc of a few
-//! millimetres; the flanges' straight parts are where the air-bending geometry puts them within
-//! half the thickness. A hinge's angle is the flanges' rise `π − A` for an included angle `A`,
+//! the sheet's top face at its bend line (the inner face of a bend that raises the flanges with
+//! the top face up): a sharp fold whose inner corner is where the flanges' inner faces meet. A
+//! real air bend has an arc of inner radius ri there instead, and its flanges' inner faces meet
+//! `ri (1/cos θ − 1)` below the punch tip; so the folded segments lie exactly where the real
+//! straight flanges are, and the punch tip clears the fold's corner by that much rather than
+//! crushing a rigid sheet (a fold on the mid-plane sat above the tip and was squeezed between
+//! punch and die). A hinge's angle is the flanges' rise `π − A` for an included angle `A`,
 //! positive when the far flange rises (+z).
 
 use nalgebra::Vector3;
@@ -77,9 +81,10 @@ impl Part {
         let mut bodies = Vec::new();
         for i in 0..edges.len() - 1 {
             let (start, end) = (edges[i], edges[i + 1]);
-            // Body frames: the root at the sheet frame, the others on their bend line.
+            // Body frames: the root at the sheet frame, the others on their bend line's top face.
             let origin = if i == 0 { 0.0 } else { start };
-            let centre = Vector3::new(0.0, 0.5 * (start + end) - origin, 0.0);
+            let below = if i == 0 { 0.0 } else { -0.5 * t };
+            let centre = Vector3::new(0.0, 0.5 * (start + end) - origin, below);
             let size = Vector3::new(self.width, end - start, t);
             let segment = format!("{name}_segment{i}");
             bodies.push(Body {
@@ -88,11 +93,12 @@ impl Part {
                 joint: if i == 0 {
                     Joint { name: format!("{name}_root"), kind: JointKind::Fixed, placement: Pose::identity() }
                 } else {
-                    let parent_origin = if i == 1 { 0.0 } else { edges[i - 1] };
+                    // From the root's mid-plane up to the top face; from a hinge, along it.
+                    let (parent_origin, up) = if i == 1 { (0.0, 0.5 * t) } else { (edges[i - 1], 0.0) };
                     Joint {
                         name: format!("{name}_bend{}", i - 1),
                         kind: JointKind::Revolute { axis: Vector3::x(), lower: -LARGEST_FOLD, upper: LARGEST_FOLD },
-                        placement: Pose::from_translation(Vector3::new(0.0, start - parent_origin, 0.0)),
+                        placement: Pose::from_translation(Vector3::new(0.0, start - parent_origin, up)),
                     }
                 },
                 inertia: Inertia::solid_box(self.density, size, centre),
@@ -134,9 +140,11 @@ mod tests {
         let far = fk[2].compose(&mb.bodies()[2].geometries[0].pose).translation;
         assert!((far - Vector3::new(0.0, 0.25, 0.0)).norm() < 1e-12, "{far}");
         // Folding hinge 0 by +90° stands the rest of the sheet up on the bend line.
+        // (The hinge is on the top face, 1 mm above the mid-plane: the segment's centre, 1 mm
+        // below its hinge, turns to 1 mm on the far side of the bend line.)
         let fk = prehensa_sim::kinematics::forward_kinematics(&mb, &[std::f64::consts::FRAC_PI_2, 0.0]);
         let up = fk[1].compose(&mb.bodies()[1].geometries[0].pose).translation;
-        assert!((up - Vector3::new(0.0, 0.05, 0.075)).norm() < 1e-12, "{up}");
+        assert!((up - Vector3::new(0.0, 0.051, 0.076)).norm() < 1e-12, "{up}");
     }
 
     #[test]
