@@ -60,3 +60,18 @@ def test_bending_force_by_hand() -> None:
     assert press.bending_force(420e6, 1.0, 0.003, 0.024) == pytest.approx(223_650.0, rel=1e-12)
     forces = press.bending_force(np.array([300e6, 420e6]), 2.0, 0.002, 0.016)
     np.testing.assert_allclose(forces, 1.42 * np.array([300e6, 420e6]) * 2.0 * 0.002**2 / 0.016, rtol=1e-12)
+
+
+def test_run_scenario_from_python() -> None:
+    """The bundled careful scenario through the Python API: the same trial as `prehensa run`."""
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    summary, timeline = press.run_scenario(root / "scenarios" / "careful-single-bend.toml")
+    assert summary["scenario"] == "careful-single-bend" and summary["bends_completed"] == 1
+    assert abs(summary["bends"][0]["angle_error_deg"]) < 1.0 and not summary["sheet_dropped"]
+    # The ram goes down and comes back; the fold ends at the programmed 90° (a rise of 90°).
+    assert timeline["ram_travel"].max() > 0.2 and timeline["ram_travel"][-1] < 0.01
+    assert abs(np.degrees(abs(timeline["fold"][-1])) - 90.0) < 1.0
+    with pytest.raises(ValueError, match="cannot read"):
+        press.run_scenario(root / "scenarios" / "no-such-scenario.toml")

@@ -41,5 +41,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(press::bend_angle, m)?)?;
     m.add_function(wrap_pyfunction!(press::bend_limits, m)?)?;
     m.add_function(wrap_pyfunction!(press::bending_force, m)?)?;
+    m.add_function(wrap_pyfunction!(press::run_scenario, m)?)?;
     Ok(())
 }

@@ -3,11 +3,14 @@
 Mirrors ``prehensa_press::bending`` (geometry in docs/press-brake.md): the punch-tip depth
 below the die-shoulder plane for an included angle, its inverse, and the air-bending force
 ``F = 1.42 · Rm · L · t² / V``. Scalars or numpy arrays in; a float or a float64 array out.
+And ``prehensa_press::trial``: :func:`run_scenario` runs a scenario file (docs/scenarios.md).
 """
 
 from __future__ import annotations
 
+import json
 import math
+from os import PathLike
 from typing import Union
 
 import numpy as np
@@ -52,3 +55,20 @@ def bending_force(uts: npt.ArrayLike, length: float, thickness: float, die_openi
     """Air-bending force (N) for a bend of ``length`` (m) in a sheet of ultimate tensile strength
     ``uts`` (Pa) and ``thickness`` (m) over a die opening ``die_opening`` (m)."""
     return _map(lambda r: _native._bending_force(r, length, thickness, die_opening), uts)
+
+
+#: The columns of :func:`run_scenario`'s timeline.
+TIMELINE_FIELDS = ("time", "ram_travel", "ram_speed", "fold", "fingertip_distance", "hands_force")
+
+
+def run_scenario(path: Union[str, PathLike]) -> tuple[dict, np.ndarray]:
+    """Runs the scenario file at ``path`` to its end, as ``prehensa run`` does: returns its
+    summary (the ``summary.json`` fields of docs/scenarios.md, as a dict) and its timeline, a
+    numpy structured array with the fields of :data:`TIMELINE_FIELDS` (s, m, m/s, rad, m, N)
+    sampled every 10 ms. Raises ``ValueError`` naming every problem of a bad file."""
+    summary, rows = _native._run_scenario(str(path))
+    table = np.asarray(rows, dtype=np.float64).reshape(-1, len(TIMELINE_FIELDS))
+    timeline = np.zeros(len(table), dtype=[(name, np.float64) for name in TIMELINE_FIELDS])
+    for k, name in enumerate(TIMELINE_FIELDS):
+        timeline[name] = table[:, k]
+    return json.loads(summary), timeline
