@@ -66,9 +66,10 @@ pub fn html(scenario: &Scenario, result: &TrialResult, summary: &serde_json::Val
     }
     let _ = write!(
         h,
-        "</table><p>Sheet dropped: <b class=\"{}\">{}</b>. Placement at the pedal: {}. Largest push of the sheet on the hands while the punch was in it: {:.1} N. Misplaced strokes: {}.</p>",
+        "</table><p>Sheet dropped: <b class=\"{}\">{}</b>. Carried to the gauges with {:.0} % of its weight on the hands. Placement at the pedal: {}. Largest push of the sheet on the hands while the punch was in it: {:.1} N. Misplaced strokes: {}.</p>",
         if result.sheet_dropped { "bad" } else { "ok" },
         if result.sheet_dropped { "yes" } else { "no" },
+        100.0 * result.carried_fraction,
         result.placement_error.map_or("never pressed".into(), |e| format!("back edge {:.2} mm from the gauge stops", e * 1e3)),
         result.flange_on_hands,
         result.misplaced_bends

@@ -72,6 +72,9 @@ pub struct TrialResult {
     pub smallest_distance: [[(f64, f64); 5]; 2],
     /// The largest push of the sheet on the hands while the punch was in it, N.
     pub flange_on_hands: f64,
+    /// The share of the sheet's weight on the hands while they carried it to the gauges
+    /// (mean over the carry; the rest rests on the die as its back edge slides over it).
+    pub carried_fraction: f64,
     /// Step wall times, s: median, 99th percentile, largest.
     pub step_median: f64,
     pub step_p99: f64,
@@ -141,6 +144,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         placement_error: None,
         smallest_distance: [[(f64::INFINITY, 0.0); 5]; 2],
         flange_on_hands: 0.0,
+        carried_fraction: 0.0,
         step_median: 0.0,
         step_p99: 0.0,
         step_max: 0.0,
@@ -153,6 +157,8 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     let half_length = 0.5 * machine.frame.working_length;
     let sample_every = ((1.0 / SAMPLES_PER_SECOND) / scenario.timestep).round().max(1.0) as usize;
     let progress_every = (0.5 / scenario.timestep).round().max(1.0) as usize;
+    let weight = part.mass() * 9.81;
+    let (mut carry_sum, mut carry_steps) = (0.0, 0usize);
     let start = Instant::now();
     for k in 0..steps {
         let t = sim.time();
@@ -199,6 +205,10 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         if matches!(cycle.ram.phase, RamPhase::Bending) {
             result.flange_on_hands = result.flange_on_hands.max(hands_force);
         }
+        if operator.stage == Stage::Carry {
+            carry_sum += hands_force;
+            carry_steps += 1;
+        }
         if k % sample_every == 0 {
             result.timeline.push(Sample {
                 time: t,
@@ -224,6 +234,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
             break;
         }
     }
+    result.carried_fraction = if carry_steps > 0 { carry_sum / carry_steps as f64 / weight } else { 0.0 };
     result.wall = start.elapsed().as_secs_f64();
     result.simulated = sim.time();
     result.bends = cycle.records.clone();
@@ -276,6 +287,7 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
         "placement_error_mm": result.placement_error.map(|e| e * 1e3),
         "smallest_fingertip_distance_mm": {"right": distances(0), "left": distances(1), "overall": result.smallest_fingertip_distance() * 1e3},
         "largest_push_of_the_sheet_on_the_hands_n": result.flange_on_hands,
+        "weight_carried_by_the_hands": result.carried_fraction,
         "step_time_us": {"median": result.step_median * 1e6, "p99": result.step_p99 * 1e6, "max": result.step_max * 1e6},
         "unconverged_steps": result.unconverged_steps,
         "real_time_factor": result.real_time_factor(),

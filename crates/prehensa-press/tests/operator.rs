@@ -62,3 +62,19 @@ fn the_same_seed_gives_the_same_trial() {
     let c = run(&s);
     assert_ne!(a.timeline, c.timeline, "another seed, another grip");
 }
+
+#[test]
+fn both_hands_carry_the_large_part_to_the_gauges() {
+    let t = run(&scenario("large-part-two-hands.toml"));
+    let b = &t.bends[0];
+    println!(
+        "large part: {:.0} % of its weight on the hands during the carry, placed {:.2} mm from the stops, angle {:.2}°, real-time factor {:.2}",
+        100.0 * t.carried_fraction,
+        t.placement_error.unwrap() * 1e3,
+        b.reached_angle.to_degrees(),
+        t.real_time_factor()
+    );
+    assert!(t.carried_fraction > 0.5, "the hands carry most of it");
+    assert!(t.placement_error.unwrap() < 0.002 && !t.sheet_dropped);
+    assert!((b.reached_angle - b.programmed_angle).abs().to_degrees() < 1.0);
+}
