@@ -8,13 +8,14 @@
 //! under its centre of mass; moved back until its back edge meets the gauge stops; lowered onto
 //! the die and the supports; the pedal after a reaction time. A careful operator (carefulness
 //! ≥ ½) takes the hands down and away before the punch reaches the sheet; a careless one holds
-//! at the die's edge and keeps holding the front flange, riding up with it as it rises (the
-//! sheet follow-up that breaks wrists) and pushed by it. Speed scales every motion; the seed
-//! draws small grip and timing variations, so the same seed gives a bit-identical trial. The
-//! sheet is held only through the contact solve.
+//! at the die's edge and keeps holding the front flange with one hand, riding up with it as it
+//! rises (the sheet follow-up that breaks wrists) and pushed by it, while the other goes round
+//! the sheet's front edge, turns palm down and holds the sheet flat with its fingertips under
+//! the punch while the ram approaches, leaving only when the punch tip is 50 mm from the sheet.
+//! Speed scales every motion; the seed draws small grip and timing variations, so the same seed
+//! gives a bit-identical trial. The sheet is held only through the contact solve.
 //!
-//! Not yet: several bends with re-grasping and turning the part, and a hand on top of the sheet
-//! near the punch line.
+//! Not yet: several bends with re-grasping and turning the part.
 
 use nalgebra::{Matrix3, Vector3};
 use prehensa_hand::anatomy::{dof_index, Finger};
@@ -57,6 +58,11 @@ const OVERSHOOT: f64 = 0.002;
 const TAKE_UP: f64 = 0.004;
 const CARRY_HEIGHT: f64 = 0.012;
 const SINK: f64 = 0.006;
+/// A careless operator's hand on top of the sheet leaves when the punch tip comes this close to
+/// the sheet, m (a finger is thicker than the 6 mm of the speed-change point).
+const ON_TOP_UNTIL: f64 = 0.05;
+/// Each leg of the hand's way round the sheet's front edge, s at speed 1.
+const LEG: f64 = 0.2;
 
 /// Where the operator is in its script.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +110,8 @@ pub struct HandRig {
     pulp_above_palm: f64,
     /// The fingertips' reach from the palm origin along the fingers (palm x), m.
     reach: f64,
+    /// The lowest point of all its pads below the palm, palm down (thumb included), m.
+    palm_down_depth: f64,
     /// Lateral position (world x) of the hand, m.
     pub x: f64,
 }
@@ -125,24 +133,33 @@ impl HandRig {
         let support = clamp(support);
         // The pads that carry: the palm's and the four fingers' (the thumb, palmar of the palm
         // whatever its posture, is held past the sheet's side edge).
-        let lowest_pad = |q: &[f64]| -> Result<f64, RigError> {
+        let lowest_pad = |q: &[f64], with_thumb: bool| -> Result<f64, RigError> {
             let links = hand.forward_kinematics(q)?;
             let mut lowest: f64 = 0.0;
-            for pad in hand.pads().map_err(|e| RigError::Pads(e.to_string()))?.into_iter().filter(|p| !p.name.starts_with("thumb")) {
+            for pad in hand.pads().map_err(|e| RigError::Pads(e.to_string()))?.into_iter().filter(|p| with_thumb || !p.name.starts_with("thumb")) {
                 if let Some((_, pose)) = links.iter().find(|(n, _)| *n == pad.link) {
                     lowest = pad.mesh.nodes().iter().map(|p| pose.transform_point(p)[2]).fold(lowest, f64::min);
                 }
             }
             Ok(lowest)
         };
-        let pulp_above_palm = -lowest_pad(&support)?;
+        let pulp_above_palm = -lowest_pad(&support, false)?;
+        let palm_down_depth = -lowest_pad(&support, true)?;
         let reach = hand.fingertip_positions(&support)?.iter().map(|p| p[0]).fold(0.0, f64::max);
-        Ok(Self { name, hand, support, pulp_above_palm, reach, x })
+        Ok(Self { name, hand, support, pulp_above_palm, reach, palm_down_depth, x })
     }
 
     /// The palm pose that puts the pulps, palm up, at height `z` with the fingertips at `tip_y`.
     fn under(&self, tip_y: f64, z: f64) -> Pose {
         Pose::new(palm_up(), Vector3::new(self.x, tip_y + self.reach, z - self.pulp_above_palm))
+    }
+
+    /// The palm pose, palm turned down by `turn` (0–1, a half turn about the fingers' line),
+    /// that puts the fingertips at `tip_y` and the lowest pad at height `z` once turned.
+    fn turned(&self, tip_y: f64, z: f64, turn: f64) -> Pose {
+        let rotation = prehensa_sim::se3::rotation_about_axis(&Vector3::y(), std::f64::consts::PI * turn) * palm_up();
+        let lift = turn * self.palm_down_depth - (1.0 - turn) * self.pulp_above_palm;
+        Pose::new(rotation, Vector3::new(self.x, tip_y + self.reach, z + lift))
     }
 }
 
@@ -169,17 +186,23 @@ pub struct ScriptedOperator {
     ride: Option<[Pose; 2]>,
     /// Where the withdrawal starts from.
     withdraw_from: [Pose; 2],
+    /// The sheet's front edge (world y) once against the gauge, m.
+    front_edge: f64,
+    /// When the careless operator's hand on top started leaving, s.
+    on_top_left: Option<f64>,
 }
 
 impl ScriptedOperator {
-    /// An operator for a sheet whose back edge starts `APPROACH` in front of the gauge stops at
-    /// `gauge_back` (world y), bottom on the die's shoulder plane `shoulder`.
+    /// An operator for a sheet of `depth` whose back edge starts `APPROACH` in front of the gauge
+    /// stops at `gauge_back` (world y), bottom on the die's shoulder plane `shoulder`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         params: OperatorParams,
         rigs: [HandRig; 2],
         sheet: prehensa_sim::MultiBody,
         shoulder: f64,
         thickness: f64,
+        depth: f64,
         gauge_back: f64,
         die_half_width: f64,
     ) -> Self {
@@ -207,6 +230,8 @@ impl ScriptedOperator {
             sheet,
             ride: None,
             withdraw_from,
+            front_edge: gauge_back + depth,
+            on_top_left: None,
         }
     }
 
@@ -285,7 +310,15 @@ impl ScriptedOperator {
                     Some(grips) => {
                         // Riding the flange up as it rises (the sheet follow-up).
                         let front = self.front_flange(sim)?;
-                        poses = grips.map(|g| front.compose(&g));
+                        let mut both = grips.map(|g| front.compose(&g));
+                        // The other hand goes round the front edge and holds the sheet flat on
+                        // top with its fingertips under the punch, until the punch is close.
+                        let gap = crate::workstation::punch_tip_height(&cycle.machine, cycle.ram.state.position) - (self.shoulder + self.thickness);
+                        if gap < ON_TOP_UNTIL && self.on_top_left.is_none() {
+                            self.on_top_left = Some(t);
+                        }
+                        both[1] = self.on_top(&self.rigs[1], elapsed, self.on_top_left.map(|t0| t - t0), pushed, laid_z);
+                        poses = both;
                     }
                     None => {
                         // Hands down and away before the punch reaches the sheet.
@@ -326,6 +359,40 @@ impl ScriptedOperator {
             sim.set_hand_target(rig.name, Some(pose), None, Some(&rig.support), None)?;
         }
         Ok(command)
+    }
+
+    /// The careless operator's other hand during the stroke, `elapsed` after the pedal: down
+    /// from under the sheet, out past its front edge, up while turning palm down, back over the
+    /// sheet to the punch line, down onto it; `leaving` s after the punch came close, up and out.
+    fn on_top(&self, rig: &HandRig, elapsed: f64, leaving: Option<f64>, pushed: f64, laid_z: f64) -> Pose {
+        let top = self.shoulder + self.thickness;
+        let out = self.front_edge + 0.03;
+        let under_tip = -0.002;
+        // (fingertip y, pad height, turn) at each waypoint.
+        let ways = [
+            (pushed, laid_z, 0.0),
+            (pushed, laid_z - 0.03, 0.0),
+            (out, laid_z - 0.03, 0.0),
+            (out, top + 0.06, 1.0),
+            (under_tip, top + 0.02, 1.0),
+            (under_tip, top + 5e-4, 1.0),
+        ];
+        let leg = self.duration(LEG);
+        let (y, z, turn) = match leaving {
+            Some(left) => {
+                // Up first, then out past the front edge and high, clear of the flange's sweep.
+                let up = minimum_jerk(2.0 * left / self.duration(WITHDRAW));
+                let away = minimum_jerk(left / self.duration(WITHDRAW));
+                (under_tip + away * (self.front_edge + 0.15 - under_tip), top + 5e-4 + 0.05 * up + 0.2 * away, 1.0)
+            }
+            None => {
+                let k = ((elapsed / leg).floor() as usize).min(ways.len() - 2);
+                let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
+                let (a, b) = (ways[k], ways[k + 1]);
+                (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1), a.2 + s * (b.2 - a.2))
+            }
+        };
+        rig.turned(y, z, turn)
     }
 
     /// The world pose of the sheet's front segment (the one the hands hold).

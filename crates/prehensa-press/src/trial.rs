@@ -121,8 +121,16 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         HandRig::new(RIGHT, scenario.operator.right.build(Side::Right)?, -half_apart)?,
         HandRig::new(LEFT, scenario.operator.left.build(Side::Left)?, half_apart)?,
     ];
-    let mut operator =
-        ScriptedOperator::new(scenario.operator.params.clone(), rigs, part.multibody(SHEET)?, zs, part.thickness, -first.gauge_x, 0.5 * machine.die.width);
+    let mut operator = ScriptedOperator::new(
+        scenario.operator.params.clone(),
+        rigs,
+        part.multibody(SHEET)?,
+        zs,
+        part.thickness,
+        part.depth,
+        -first.gauge_x,
+        0.5 * machine.die.width,
+    );
     let (y0, z0) = operator.sheet_start();
     let mut sc = scene(machine, part, Pose::from_translation(Vector3::new(0.0, y0, z0)), (first.gauge_x, first.gauge_r), scenario.timestep)?;
     let initial = operator.initial();

@@ -1,6 +1,7 @@
 //! The bundled scenarios run through the step: a careful operator carries the sheet to the
-//! gauge stops, lays it on the die, presses the pedal and keeps clear; a careless one holds at
-//! the die's edge and rides up with the rising flange; the same seed gives the same trial.
+//! gauge stops, lays it on the die, presses the pedal and keeps clear; a careless one holds the
+//! sheet flat with its fingertips under the closing punch and rides up with the rising flange;
+//! the same seed gives the same trial.
 
 use std::path::Path;
 
