@@ -312,11 +312,6 @@ impl Simulation {
         Ok(())
     }
 
-    /// The pose of a caller-moved assembly.
-    pub fn kinematic_pose(&self, name: &str) -> Option<Pose> {
-        self.kinematic.iter().find(|(n, _)| n == name).map(|(_, a)| self.state.articulations[*a].base_pose)
-    }
-
     /// The engine model.
     pub fn model(&self) -> &Model {
         &self.model

@@ -79,12 +79,16 @@ pub enum CycleError {
     Gauge(#[from] GaugeRangeError),
     #[error(transparent)]
     Simulation(#[from] SimulationError),
+    #[error(transparent)]
+    Part(#[from] crate::sheet::PartError),
 }
 
 /// A part's bending cycle on a machine, stepping a simulation that holds the workstation.
 pub struct BendingCycle {
     pub machine: Machine,
     pub part: Part,
+    /// The sheet's chain, as the workstation built it.
+    sheet: prehensa_sim::MultiBody,
     pub programme: Vec<Bend>,
     pub ram: RamController,
     pub gauge: GaugeController,
@@ -116,10 +120,12 @@ impl BendingCycle {
             gauge.set_target(&machine.back_gauge, first.gauge_x, first.gauge_r)?;
         }
         let folds = vec![0.0; part.bend_lines.len()];
+        let sheet = part.multibody(SHEET)?;
         let phase = if programme.is_empty() { CyclePhase::Finished } else { CyclePhase::GaugesMoving };
         Ok(Self {
             machine,
             part,
+            sheet,
             programme,
             ram: RamController::new(),
             gauge,
@@ -150,8 +156,7 @@ impl BendingCycle {
     /// sign of a fold that raises the flanges.
     fn hinge_under_punch(&self, sim: &Simulation) -> Result<Option<(usize, f64, f64)>, CycleError> {
         let (root, q, _) = sim.articulated_state(SHEET)?;
-        let body = self.part.multibody(SHEET).map_err(|e| SimulationError::BadTarget { name: SHEET.into(), what: e.to_string() })?;
-        let poses = forward_kinematics(&body, q);
+        let poses = forward_kinematics(&self.sheet, q);
         let up = root.rotation.column(2)[2];
         let sign = if up >= 0.0 { 1.0 } else { -1.0 };
         Ok((0..self.part.bend_lines.len())
@@ -191,7 +196,14 @@ impl BendingCycle {
             self.misplaced = false;
         }
         let travel_before = self.ram.state.position;
-        let ram_command = RamCommand { run: command.run, stop: command.emergency, reset: command.reset };
+        // A stroke on a misplaced sheet is stopped by the machine, then returned, through the same
+        // command inputs as the operator's.
+        let descending = matches!(self.ram.phase, RamPhase::FastApproach | RamPhase::SlowClosing | RamPhase::Bending);
+        let ram_command = RamCommand {
+            run: command.run && !self.misplaced,
+            stop: command.emergency || (self.misplaced && descending),
+            reset: command.reset || (self.misplaced && self.ram.phase == RamPhase::Stopped),
+        };
         self.ram.step(&self.machine.ram, ram_command, h);
         let (pose, twist) = ram_pose(&self.machine, travel_before, (self.ram.state.position - travel_before) / h);
         sim.set_kinematic(RAM, pose, twist)?;
@@ -221,9 +233,6 @@ impl BendingCycle {
                         }
                     }
                 }
-                if self.misplaced && self.ram.phase != RamPhase::Stopped {
-                    self.ram.step(&self.machine.ram, RamCommand { run: false, stop: true, reset: false }, 0.0);
-                }
                 if let Some((i, sign)) = self.folding {
                     let geometry = self.machine.bend_geometry(self.part.thickness);
                     let (_, deepest) = geometry.depth_range();
@@ -234,10 +243,6 @@ impl BendingCycle {
                     }
                     sim.set_joint_targets(SHEET, &self.folds, None, None)?;
                 }
-            }
-            if self.misplaced && self.ram.phase == RamPhase::Stopped {
-                // Stopped on a misplaced sheet: the machine's return, as the operator's reset.
-                self.ram.step(&self.machine.ram, RamCommand { run: false, stop: false, reset: true }, 0.0);
             }
             if self.ram.phase == RamPhase::TopDeadCentre && self.ram.stroke.is_none() {
                 if self.ram.strokes_done > self.strokes_at_start {

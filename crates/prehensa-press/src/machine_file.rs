@@ -28,7 +28,8 @@ const AXIS_KEYS: [&str; 6] = ["min_mm", "max_mm", "speed_mm_s", "acceleration_mm
 const SUPPORT_KEYS: [&str; 3] = ["position_mm", "length_mm", "width_mm"];
 const CONTROL_KEYS: [&str; 2] = ["pedal", "two_hand"];
 
-fn mm(x: Option<f64>) -> Option<f64> {
+/// A value read in millimetres (or mm/s, mm/s²), in metres.
+pub(crate) fn mm(x: Option<f64>) -> Option<f64> {
     x.map(|v| v * 1e-3)
 }
 

@@ -7,7 +7,7 @@
 //! velocity positive downwards. Its motion is what the controller commands; the sheet and the
 //! hands feel it through the contact solve as an infinitely massive body.
 
-use crate::axis::{allowed_speed, step_brake, step_toward, AxisState, SpeedZone};
+use crate::axis::{step_brake, step_toward, AxisState, SpeedZone};
 use crate::machine::{Machine, Ram};
 
 /// The positions that programme one stroke of the ram (travel from top dead centre, m).
@@ -220,7 +220,6 @@ impl RamController {
     /// point, closing from there, bending in the sheet, braking onto each lower speed ahead.
     fn descend(&mut self, ram: &Ram, h: f64) {
         let Some(stroke) = self.stroke else { return };
-        let remaining = stroke.bottom - self.state.position;
         let zones = [
             SpeedZone { remaining: stroke.bottom - stroke.speed_change, speed: ram.closing.speed },
             SpeedZone { remaining: stroke.bottom - stroke.contact, speed: ram.bending.speed.min(ram.closing.speed) },
@@ -231,7 +230,6 @@ impl RamController {
             RamPhase::SlowClosing => ram.closing.acceleration,
             _ => ram.bending.acceleration,
         };
-        debug_assert!(allowed_speed(remaining, ram.approach.speed, acceleration, &zones) >= 0.0);
         let (next, arrived) = step_toward(self.state, stroke.bottom, ram.approach.speed, acceleration, &zones, h);
         self.state = next;
         self.reached_bottom |= arrived;

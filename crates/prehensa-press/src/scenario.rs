@@ -11,7 +11,7 @@ use toml::Table;
 
 use crate::cycle::Bend;
 use crate::machine::Machine;
-use crate::machine_file::{default_machine, load_machine};
+use crate::machine_file::{default_machine, load_machine, mm};
 use crate::operator::OperatorParams;
 use crate::sheet::Part;
 
@@ -68,10 +68,6 @@ impl HandChoice {
     pub fn build(&self, side: Side) -> Result<Hand, prehensa_hand::HandError> {
         Hand::from_anthropometry(side, None, Some((self.sex, self.percentile)))
     }
-}
-
-fn mm(x: Option<f64>) -> Option<f64> {
-    x.map(|v| v * 1e-3)
 }
 
 fn read_hand(r: &mut Reader, t: &Table, key: &str) -> Option<HandChoice> {

@@ -112,11 +112,6 @@ impl Part {
         }
         MultiBody::new(name, bodies).map_err(|e| PartError(e.to_string()))
     }
-
-    /// Where bend line `i` is in the sheet frame when the sheet is flat: (y, on the mid-plane).
-    pub fn bend_line(&self, i: usize) -> f64 {
-        self.bend_lines[i]
-    }
 }
 
 #[cfg(test)]

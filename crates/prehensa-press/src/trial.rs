@@ -165,6 +165,10 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     let half_length = 0.5 * machine.frame.working_length;
     let sample_every = ((1.0 / SAMPLES_PER_SECOND) / scenario.timestep).round().max(1.0) as usize;
     let progress_every = (0.5 / scenario.timestep).round().max(1.0) as usize;
+    let articulation =
+        |name: &str| sim.model().articulation(name).ok_or_else(|| SimulationError::BadTarget { name: name.into(), what: "not in the workstation".into() });
+    let sheet_art = articulation(SHEET)?;
+    let hand_arts = [articulation(RIGHT)?, articulation(LEFT)?];
     let weight = part.mass() * 9.81;
     let (mut carry_sum, mut carry_steps) = (0.0, 0usize);
     let start = Instant::now();
@@ -201,15 +205,13 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
                 }
             }
         }
-        let mut hands_force = 0.0;
-        for c in &report.contacts {
-            let (a, b) = sim.contact_sides(c);
-            let sheet = a.starts_with(SHEET) || b.starts_with(SHEET);
-            let hand = [RIGHT, LEFT].iter().any(|n| a.starts_with(n) || b.starts_with(n));
-            if sheet && hand {
-                hands_force += c.force;
-            }
-        }
+        // Sheet–hand contacts, by articulation (no names built in the loop).
+        let hands_force: f64 = report
+            .contacts
+            .iter()
+            .filter(|c| (c.a.0 == sheet_art && hand_arts.contains(&c.b.0)) || (c.b.0 == sheet_art && hand_arts.contains(&c.a.0)))
+            .map(|c| c.force)
+            .sum();
         if matches!(cycle.ram.phase, RamPhase::Bending) {
             result.flange_on_hands = result.flange_on_hands.max(hands_force);
         }

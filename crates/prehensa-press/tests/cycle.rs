@@ -48,3 +48,33 @@ fn one_bend_reaches_its_angle_on_the_die() {
     assert!(lowest_root > zs - 0.02, "{lowest_root} vs {zs}");
     assert!(highest_front - zs > 0.1, "front edge rose {:.3} m", highest_front - zs);
 }
+
+#[test]
+fn a_sheet_off_the_gauges_stops_the_stroke_as_misplaced() {
+    let machine = default_machine();
+    let part = Part { thickness: 0.002, width: 0.5, depth: 0.3, density: 7850.0, uts: 420e6, bend_lines: vec![0.15], material: "steel".into() };
+    let zs = shoulder_height(&machine);
+    // The bend line 20 mm in front of the punch: nobody pushed the sheet to the stops.
+    let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.13, zs + 0.5 * part.thickness));
+    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, (0.15, 0.0), 1e-3).unwrap()).unwrap();
+    let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
+    let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, (0.15, 0.0)).unwrap();
+    let mut report = StepReport::default();
+    let mut deepest = f64::NEG_INFINITY;
+    for _ in 0..8000 {
+        cycle.step(&mut sim, OperatorCommand { run: true, ..Default::default() }, &mut report).unwrap();
+        assert!(report.fallbacks.is_empty(), "{:?}", report.fallbacks);
+        deepest = deepest.max(cycle.punch_depth());
+        if cycle.misplaced_bends > 0 && cycle.phase == CyclePhase::Ready {
+            break;
+        }
+    }
+    // Stopped on the sheet (within the slow closing's stopping distance), returned to the top,
+    // the bend recorded as 20 mm off its line, nothing folded.
+    assert_eq!(cycle.misplaced_bends, 1);
+    assert_eq!(cycle.phase, CyclePhase::Ready);
+    assert!(deepest < -part.thickness + 0.001, "the punch stopped on the sheet: {deepest}");
+    assert!((cycle.records[0].position_error - 0.02).abs() < 0.002, "{}", cycle.records[0].position_error);
+    let (_, q, _) = sim.articulated_state(SHEET).unwrap();
+    assert!(q[0].abs() < 0.01);
+}
