@@ -91,6 +91,9 @@ struct SimArticulated {
     articulation: usize,
     initial: Vec<f64>,
     targets: Vec<f64>,
+    /// The targets' rates, rad/s: the drives damp towards them (a moving target followed
+    /// without the lag `damping · rate / stiffness` of a drive damped towards rest).
+    rates: Vec<f64>,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
 }
@@ -193,6 +196,7 @@ impl Simulation {
                 articulation: articulations.len() - 1,
                 initial: o.q.clone(),
                 targets: o.q.clone(),
+                rates: vec![0.0; n],
                 stiffness: o.stiffness.clone(),
                 damping: o.damping.clone(),
             });
@@ -267,17 +271,36 @@ impl Simulation {
         })
     }
 
-    /// Sets the joint targets (rad) of an articulated object's drives, and their stiffness
-    /// (N·m/rad) and damping (N·m·s/rad) when given.
-    pub fn set_joint_targets(&mut self, name: &str, targets: &[f64], stiffness: Option<&[f64]>, damping: Option<&[f64]>) -> Result<(), SimulationError> {
+    /// Sets the joint targets (rad) of an articulated object's drives, their rates (rad/s, zero
+    /// when not given: a target at rest), and their stiffness (N·m/rad) and damping (N·m·s/rad)
+    /// when given.
+    pub fn set_joint_targets(
+        &mut self,
+        name: &str,
+        targets: &[f64],
+        rates: Option<&[f64]>,
+        stiffness: Option<&[f64]>,
+        damping: Option<&[f64]>,
+    ) -> Result<(), SimulationError> {
         let i = self.articulated_index(name)?;
         let o = &mut self.articulated[i];
         let n = o.targets.len();
         let fits = |v: &[f64], low: f64| v.len() == n && v.iter().all(|x| x.is_finite() && *x >= low);
-        if !fits(targets, f64::NEG_INFINITY) || stiffness.is_some_and(|k| !fits(k, 0.0)) || damping.is_some_and(|b| !fits(b, 0.0)) {
-            return Err(SimulationError::BadTarget { name: name.into(), what: format!("expected {n} finite targets (and stiffnesses, dampings ≥ 0)") });
+        if !fits(targets, f64::NEG_INFINITY)
+            || rates.is_some_and(|r| !fits(r, f64::NEG_INFINITY))
+            || stiffness.is_some_and(|k| !fits(k, 0.0))
+            || damping.is_some_and(|b| !fits(b, 0.0))
+        {
+            return Err(SimulationError::BadTarget {
+                name: name.into(),
+                what: format!("expected {n} finite targets and rates (and stiffnesses, dampings ≥ 0)"),
+            });
         }
         o.targets.copy_from_slice(targets);
+        match rates {
+            Some(r) => o.rates.copy_from_slice(r),
+            None => o.rates.fill(0.0),
+        }
         if let Some(k) = stiffness {
             o.stiffness.copy_from_slice(k);
         }
@@ -430,7 +453,8 @@ impl Simulation {
             let act = &mut self.actuation[o.articulation];
             act.clear();
             for j in 0..o.targets.len() {
-                act.force[6 + j] = o.stiffness[j] * (o.targets[j] - st.q[j]);
+                // The damping matrix acts on −v implicitly; this adds its pull towards the rate.
+                act.force[6 + j] = o.stiffness[j] * (o.targets[j] - st.q[j]) + o.damping[j] * o.rates[j];
                 act.stiffness[(6 + j, 6 + j)] = o.stiffness[j];
                 act.damping[(6 + j, 6 + j)] = o.damping[j];
             }

@@ -112,7 +112,10 @@ position_m = [0.5, 0.0, -0.4895]
     for (name, floor) in [("block", 0.05), ("prism_block", 0.05), ("cube", -0.5)] {
         let (pose, twist) = sim.body_state(name).unwrap();
         assert!((pose.translation[2] - (floor + 0.01)).abs() < 1e-6, "{name} at {:?}", pose.translation);
-        assert!(twist.norm() < 1e-4, "{name}: {twist:?}");
+        // At rest to the solve's tolerance (1e-6 m/s per contact): its corners (10√3 mm from
+        // its centre) move slower than ten times that.
+        let corner_speed = twist.fixed_rows::<3>(0).norm() + twist.fixed_rows::<3>(3).norm() * 0.01 * 3f64.sqrt();
+        assert!(corner_speed < 1e-5, "{name}: {twist:?}");
     }
     std::fs::remove_dir_all(&folder).ok();
 }

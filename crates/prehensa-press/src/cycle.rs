@@ -96,8 +96,11 @@ pub struct BendingCycle {
     /// Index of the current bend.
     pub bend: usize,
     pub records: Vec<BendRecord>,
-    /// The hinges' folds the bends have made, rad (the drives' targets).
+    /// The hinges' folds the bends have made, rad (the drives' targets), and how fast they grow,
+    /// rad/s (the drives follow the moving fold without lagging behind it: a lagging fold would
+    /// leave the rigid sheet jammed between the punch and the die's shoulders).
     folds: Vec<f64>,
+    fold_rates: Vec<f64>,
     /// The hinge being folded in this stroke and its bend-direction sign.
     folding: Option<(usize, f64)>,
     started_at: f64,
@@ -132,6 +135,7 @@ impl BendingCycle {
             phase,
             bend: 0,
             records: Vec::new(),
+            fold_rates: vec![0.0; folds.len()],
             folds,
             folding: None,
             started_at: 0.0,
@@ -238,11 +242,17 @@ impl BendingCycle {
                     let (_, deepest) = geometry.depth_range();
                     let angle = geometry.angle(depth.min(deepest))?;
                     let fold = sign * (PI - angle);
+                    self.fold_rates[i] = 0.0;
                     if fold.abs() > self.folds[i].abs() {
+                        self.fold_rates[i] = (fold - self.folds[i]) / h;
                         self.folds[i] = fold;
                     }
-                    sim.set_joint_targets(SHEET, &self.folds, None, None)?;
+                    sim.set_joint_targets(SHEET, &self.folds, Some(&self.fold_rates), None, None)?;
                 }
+            } else if self.fold_rates.iter().any(|r| *r != 0.0) {
+                // The punch has left the sheet: the folds stay where they are.
+                self.fold_rates.fill(0.0);
+                sim.set_joint_targets(SHEET, &self.folds, None, None, None)?;
             }
             if self.ram.phase == RamPhase::TopDeadCentre && self.ram.stroke.is_none() {
                 if self.ram.strokes_done > self.strokes_at_start {

@@ -250,7 +250,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     result.bends = cycle.records.clone();
     result.misplaced_bends = cycle.misplaced_bends;
     result.step_median = median(&mut step_times.clone());
-    result.step_p99 = percentile(&mut step_times.clone(), 99.0);
+    result.step_p99 = percentile(&mut step_times.clone(), 0.99);
     result.step_max = step_times.iter().copied().fold(0.0, f64::max);
     Ok(result)
 }

@@ -24,6 +24,13 @@ pub const DIE: &str = "die";
 /// Segments per quarter circle of a rounded tool edge.
 const ARC_SEGMENTS: usize = 6;
 
+/// How far inside its true circle a tool mesh's rounded edge is faceted, m. The rounded edges
+/// that meet the sheet — the die's shoulders and the punch tip — are also capsules of their true
+/// radius, which stand this much proud of the mesh and take the contact: a smooth surface gives
+/// the sheet one contact per edge end, with a normal that turns with it, where a faceted arc
+/// gives a contact on each facet vertex it rolls over, changing from step to step.
+const FACET_INSET: f64 = 1e-4;
+
 /// Why the workstation cannot be built.
 #[derive(Debug, thiserror::Error)]
 pub enum WorkstationError {
@@ -54,7 +61,7 @@ pub fn die_profile(die: &Die) -> Vec<[f64; 2]> {
     let tangent = [centre[0] + rs * normal_angle.cos(), centre[1] + rs * normal_angle.sin()];
     // The flank runs down at half the die angle from the vertical to the axis.
     let vertex_z = tangent[1] - tangent[0] / half_angle.tan();
-    let mut right: Vec<[f64; 2]> = if rs > 0.0 { arc(centre, rs, 0.5 * PI, normal_angle).collect() } else { vec![[half_v, top]] };
+    let mut right: Vec<[f64; 2]> = if rs > 0.0 { arc(centre, (rs - FACET_INSET).max(0.5 * rs), 0.5 * PI, normal_angle).collect() } else { vec![[half_v, top]] };
     right.dedup();
     let mut profile = vec![[-0.5 * die.width, 0.0], [0.5 * die.width, 0.0], [0.5 * die.width, top]];
     profile.extend(right.iter().copied());
@@ -69,25 +76,27 @@ fn punch_flank_height(punch: &Punch) -> f64 {
     (0.25 * punch.height).min(0.04)
 }
 
-/// The punch tip's arc, from the left flank's tangent point round the bottom to the right one.
-fn punch_tip(punch: &Punch) -> Vec<[f64; 2]> {
+/// The punch tip's arc of radius `radius` about the true tip's centre, from the left flank's
+/// tangent point round the bottom to the right one.
+fn punch_tip(punch: &Punch, radius: f64) -> Vec<[f64; 2]> {
     let (rp, half_angle) = (punch.tip_radius, 0.5 * punch.angle);
-    arc([0.0, rp], rp, PI + (0.5 * PI - half_angle), 2.0 * PI - (0.5 * PI - half_angle)).collect()
+    arc([0.0, rp], radius, PI + (0.5 * PI - half_angle), 2.0 * PI - (0.5 * PI - half_angle)).collect()
 }
 
 /// Half the punch's width above its flanks (its footprint on the sheet), m.
 pub fn punch_half_width(punch: &Punch) -> f64 {
-    let tip = punch_tip(punch);
+    let tip = punch_tip(punch, punch.tip_radius);
     let last = tip[tip.len() - 1];
     last[0] + (punch_flank_height(punch) - last[1]) * (0.5 * punch.angle).tan()
 }
 
-/// The punch's cross-section (y, z) with its tip at the origin: the tip's radius, flanks at
-/// half its angle from the vertical up to a flank height, then straight sides to its height.
+/// The punch's cross-section (y, z) with its tip at the origin: the tip's radius (faceted
+/// `FACET_INSET` inside it), flanks at half its angle from the vertical up to a flank height,
+/// then straight sides to its height.
 pub fn punch_profile(punch: &Punch) -> Vec<[f64; 2]> {
     let flank_height = punch_flank_height(punch);
     let side = punch_half_width(punch);
-    let mut profile = punch_tip(punch);
+    let mut profile = punch_tip(punch, (punch.tip_radius - FACET_INSET).max(0.5 * punch.tip_radius));
     profile.push([side, flank_height]);
     profile.push([side, punch.height]);
     profile.push([-side, punch.height]);
@@ -134,6 +143,17 @@ pub fn scene(machine: &Machine, part: &Part, sheet_pose: Pose, gauge: (f64, f64)
         pose: Pose::from_translation(Vector3::new(0.0, 0.0, machine.frame.bed_height)),
         material: "steel".into(),
     });
+    let rs = machine.die.shoulder_radius;
+    if rs > 0.0 {
+        for (name, side) in [("die_shoulder_back", -1.0), ("die_shoulder_front", 1.0)] {
+            scene.add_fixed(SceneFixed {
+                name: name.into(),
+                shape: Shape::Capsule { radius: rs, half_length: 0.5 * machine.die.length },
+                pose: Pose::from_translation(Vector3::new(0.0, side * 0.5 * machine.die.opening, zs - rs)),
+                material: "steel".into(),
+            });
+        }
+    }
     // The uprights either side of the working length, from the floor to the frame's height.
     let upright = Vector3::new(0.08, 2.0 * machine.frame.throat_depth.max(0.3), machine.frame.height);
     for side in [-1.0, 1.0] {
@@ -149,7 +169,15 @@ pub fn scene(machine: &Machine, part: &Part, sheet_pose: Pose, gauge: (f64, f64)
     let (ram, _) = ram_pose(machine, 0.0, 0.0);
     scene.add_kinematic(SceneKinematic {
         name: RAM.into(),
-        geometries: vec![Geometry { name: "punch".into(), shape: Shape::Mesh(punch), pose: Pose::identity(), material: "steel".into() }],
+        geometries: vec![
+            Geometry { name: "punch".into(), shape: Shape::Mesh(punch), pose: Pose::identity(), material: "steel".into() },
+            Geometry {
+                name: "punch_tip".into(),
+                shape: Shape::Capsule { radius: machine.punch.tip_radius, half_length: 0.5 * machine.punch.length },
+                pose: Pose::from_translation(Vector3::new(0.0, 0.0, machine.punch.tip_radius)),
+                material: "steel".into(),
+            },
+        ],
         pose: ram,
     });
     let [fw, fd, fh] = machine.back_gauge.finger_size;
@@ -208,7 +236,8 @@ mod tests {
         assert!((top - m.die.height).abs() < 1e-12);
         let punch = punch_profile(&m.punch);
         MeshShape::prism("punch", &punch, 1.0).unwrap();
+        // The tip at the origin (the mesh's facets just inside it, the tip capsule on it).
         let lowest = punch.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
-        assert!(lowest.abs() < 1e-12, "the tip at the origin: {lowest}");
+        assert!((lowest - FACET_INSET).abs() < 1e-12, "the faceted tip {FACET_INSET} m above the origin: {lowest}");
     }
 }

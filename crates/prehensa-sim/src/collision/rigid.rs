@@ -168,6 +168,7 @@ pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, scra
     } else if DefaultQueryDispatcher.contact_manifolds(&pos12, ga, gb, margin, manifolds, workspace).is_err() {
         return false;
     }
+    let first = out.len();
     for m in scratch.manifolds.iter() {
         // local_n1 points out of `a`, towards `b`.
         let normal = -from_parry(pa.transform_vector(m.local_n1));
@@ -184,7 +185,33 @@ pub fn rigid_contacts_placed(a: &PlacedParry, b: &PlacedParry, margin: f64, scra
             });
         }
     }
+    merge_duplicates(out, first);
     true
+}
+
+/// Contacts closer than this are one contact, m.
+const SAME_POINT: f64 = 1e-5;
+
+/// Normals closer than this (cosine) are one normal.
+const SAME_SURFACE: f64 = 1.0 - 1e-6;
+
+/// A mesh's triangles that share an edge or a vertex each report the contact of what touches it
+/// there, and a clipped manifold may hold its closest pair twice: the same point twice, with the
+/// same normal. Two copies of one contact make the contact problem degenerate (any split of the
+/// force between them solves it), which stalls the Gauss–Seidel solve. The first copy is kept,
+/// in place: the clipped feature before the closest pair, the lower triangle before the higher,
+/// so a contact keeps its key from step to step and its warm start with it.
+fn merge_duplicates(out: &mut Vec<RigidContact>, first: usize) {
+    let mut kept = first;
+    for i in first..out.len() {
+        let c = out[i];
+        let twin = (first..kept).find(|&k| (out[k].point_a - c.point_a).norm() < SAME_POINT && out[k].normal.dot(&c.normal) > SAME_SURFACE);
+        if twin.is_none() {
+            out[kept] = c;
+            kept += 1;
+        }
+    }
+    out.truncate(kept);
 }
 
 /// The manifold of two general convex shapes with polygonal features (a capsule on a cylinder,
@@ -296,10 +323,15 @@ mod tests {
             let pos12 = a.pose.inv_mul(&b.pose);
             let (mut manifolds, mut workspace) = (Vec::<ContactManifold<(), ()>>::new(), None);
             DefaultQueryDispatcher.contact_manifolds(&pos12, &*sa.shape, &*sb.shape, 2e-3, &mut manifolds, &mut workspace).unwrap();
-            let theirs: Vec<(f64, Vector3<f64>)> = manifolds
-                .iter()
-                .flat_map(|m| m.points.iter().filter(|c| c.dist <= 2e-3).map(|c| (c.dist, from_parry(a.pose.transform_point(c.local_p1)))))
-                .collect();
+            // Parry's points, with the copies of one point dropped as ours are (first kept).
+            let mut theirs: Vec<(f64, Vector3<f64>)> = Vec::new();
+            for (dist, point) in
+                manifolds.iter().flat_map(|m| m.points.iter().filter(|c| c.dist <= 2e-3).map(|c| (c.dist, from_parry(a.pose.transform_point(c.local_p1)))))
+            {
+                if theirs.iter().all(|(_, p)| (p - point).norm() >= SAME_POINT) {
+                    theirs.push((dist, point));
+                }
+            }
             assert_eq!(ours.len(), theirs.len(), "pair {k}");
             for (o, (dist, point)) in ours.iter().zip(&theirs) {
                 assert!((o.gap - dist).abs() < 1e-12 && (o.point_a - point).norm() < 1e-12, "pair {k}: {o:?} against {dist} at {point:?}");

@@ -57,7 +57,13 @@ pub fn solve_local(w: &nalgebra::Matrix3<f64>, q: &Vector3<f64>, friction: Frict
     for _ in 0..500 {
         let u = w * p + q;
         let modified = Vector3::new(u[0] + mu * tangential(&u).norm(), u[1], u[2]);
-        p = project_on_cone(&(p - modified * rho), mu);
+        let next = project_on_cone(&(p - modified * rho), mu);
+        // Stopped moving (to rounding): the fixed point.
+        let settled = (next - p).norm() <= 1e-13 * next.norm();
+        p = next;
+        if settled {
+            break;
+        }
     }
     let status = if p[0] > 0.0 { ContactStatus::Slip } else { ContactStatus::Open };
     (p, status)

@@ -45,7 +45,7 @@ impl<'m> ContactStages<'m> {
     /// One Gauss–Seidel sweep over the contacts (after `assemble`).
     pub fn sweep(&mut self) {
         let w = &mut self.state.work;
-        solve::sweep_once(w.assembly.live(), &mut w.impulse, &mut w.status, &mut [], &mut w.systems, self.model.options.contact.proximal);
+        solve::sweep_once(w.assembly.live(), &mut w.impulse, &mut w.status, &mut [], &mut w.systems, self.model.options.contact.proximal, true);
     }
 
     /// The largest residual of the contact law now, m/s.

@@ -96,7 +96,11 @@ pub(crate) fn solve(
     let mut report = SolverReport::default();
     for sweep in 0..max_sweeps {
         report.sweeps += 1;
-        sweep_once(blocks, impulse, status, rows, systems, proximal);
+        // Contacts left open are skipped between full sweeps (most of a margin's speculative
+        // contacts stay open); the residual measurement looks at every contact, so the solve
+        // cannot stop while one of them is violated, and the next full sweep solves it.
+        let full = sweep % RESIDUAL_EVERY == 0;
+        sweep_once(blocks, impulse, status, rows, systems, proximal, full);
         // The residual costs about half a sweep: measured on every fourth sweep and at the cap.
         if sweep % RESIDUAL_EVERY == RESIDUAL_EVERY - 1 || sweep + 1 == max_sweeps || sweep == 0 {
             report.residual = measure(blocks, impulse, status, rows, systems);
@@ -109,7 +113,8 @@ pub(crate) fn solve(
     report
 }
 
-/// One Gauss–Seidel sweep: every contact's local problem, then every row.
+/// One Gauss–Seidel sweep: every contact's local problem (only those carrying an impulse or not
+/// yet open unless `full`), then every row.
 pub(crate) fn sweep_once(
     blocks: &mut [ContactBlock],
     impulse: &mut [Vector3<f64>],
@@ -117,8 +122,12 @@ pub(crate) fn sweep_once(
     rows: &mut [Row],
     systems: &mut [VelocitySystem],
     proximal: f64,
+    full: bool,
 ) {
     for i in 0..blocks.len() {
+        if !full && status[i] == ContactStatus::Open && impulse[i] == Vector3::zeros() {
+            continue;
+        }
         let u = contact_velocity(&blocks[i], &impulse[i], systems);
         // Proximal local problem: the law between P and u(P) + ρ (P − P_previous), i.e. the block
         // W + ρ I with q shifted by −ρ P_previous (ρ relative to the block's mean diagonal).
