@@ -102,7 +102,16 @@ pub fn html(scenario: &Scenario, result: &TrialResult, summary: &serde_json::Val
             y_label: "fingertip distance mm".into(),
             series: vec![series("nearest fingertip", &|s| (s.fingertip_distance * 1e3).min(300.0))],
         },
-        Panel { title: "Contact".into(), x_label: "time s".into(), y_label: "sheet on hands N".into(), series: vec![series("push", &|s| s.hands_force)] },
+        Panel {
+            title: "Contact".into(),
+            x_label: "time s".into(),
+            y_label: "force N".into(),
+            series: if result.device.is_some() {
+                vec![series("sheet on hands", &|s| s.hands_force), series("haptic arm renders", &|s| s.device_force)]
+            } else {
+                vec![series("sheet on hands", &|s| s.hands_force)]
+            },
+        },
     ];
     let _ = write!(h, "<h2>Timeline</h2>{}", svg("Trial timeline", &panels[..2]));
     let _ = write!(h, "{}", svg("Operator and contact", &panels[2..]));

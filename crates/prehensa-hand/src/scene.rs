@@ -93,7 +93,8 @@ pub struct SceneKinematic {
 
 /// A free articulated object (a sheet with hinges at its bend lines): a tree with a free root
 /// whose joints are driven towards targets by implicit springs
-/// ([`crate::simulation::Simulation::set_joint_targets`]); held at their initial angles until told.
+/// ([`crate::simulation::Simulation::set_joint_targets`]); held at their initial angles until told;
+/// its root optionally driven by a device's handle.
 #[derive(Clone, Debug)]
 pub struct SceneArticulated {
     /// Name, unique in the scene.
@@ -107,6 +108,8 @@ pub struct SceneArticulated {
     /// Joint spring stiffness (N·m/rad) and damping (N·m·s/rad) of the drives, per joint.
     pub stiffness: Vec<f64>,
     pub damping: Vec<f64>,
+    /// A device driving its root (the handle's frame is the root's), if any.
+    pub device: Option<DeviceCoupling>,
 }
 
 /// A 6-DOF device (a haptic arm) driving a body through the 6D coupling.
@@ -118,6 +121,8 @@ pub struct DeviceCoupling {
     pub max_force: f64,
     /// Largest moment the device renders, N·m (Virtuose 6D: 3.1 N·m).
     pub max_moment: f64,
+    /// Where the handle holds the body: its frame in the body's (root's) frame.
+    pub attachment: Pose,
 }
 
 impl DeviceCoupling {
@@ -129,6 +134,7 @@ impl DeviceCoupling {
             spring: SpatialSpring::isotropic(mass * omega0 * omega0, inertia * omega0 * omega0, 2.0 * mass * omega0, 2.0 * inertia * omega0),
             max_force: 35.0,
             max_moment: 3.1,
+            attachment: Pose::identity(),
         }
     }
 }

@@ -55,7 +55,7 @@ pub enum SimulationError {
         what: String,
     },
     /// The body has no device.
-    #[error("body '{0}' is not driven by a device")]
+    #[error("'{0}' is not driven by a device")]
     NoDevice(String),
     /// An experiment's setting out of range.
     #[error("{0}")]
@@ -77,12 +77,66 @@ struct SimHand {
 struct SimBody {
     name: String,
     articulation: usize,
-    device: Option<DeviceCoupling>,
-    device_pose: Pose,
-    device_twist: Vector6<f64>,
-    /// Wrench the device renders to the user, `(force; moment)` in the world frame, clamped.
+    device: Option<DeviceLink>,
+}
+
+/// A device's coupling to the root of what it drives, with the handle's motion and what the
+/// device renders.
+struct DeviceLink {
+    coupling: DeviceCoupling,
+    /// The handle's pose and twist `(linear; angular)` in its own frame.
+    pose: Pose,
+    twist: Vector6<f64>,
+    /// Wrench the device renders to the user, `(force; moment)` in the world frame at the
+    /// handle, clamped.
     rendered: Vector6<f64>,
     saturated: bool,
+    /// The coupling at the attachment, before it is carried to the root (memory kept).
+    at_attachment: prehensa_sim::step::Actuation,
+}
+
+impl DeviceLink {
+    fn new(coupling: DeviceCoupling, root_pose: Pose) -> DeviceLink {
+        let pose = root_pose.compose(&coupling.attachment);
+        DeviceLink {
+            coupling,
+            pose,
+            twist: Vector6::zeros(),
+            rendered: Vector6::zeros(),
+            saturated: false,
+            at_attachment: prehensa_sim::step::Actuation::zero(6),
+        }
+    }
+
+    /// Adds the coupling of the handle to the root of `st` into `actuation` (the root's block)
+    /// and works out what the device renders: the opposite of the wrench on the body at the
+    /// attachment, world frame, clamped to the device's limits. The coupling acts at the
+    /// attachment `P`: its twist is `A ν` with `A = Ad(P⁻¹)`, so its wrench `f` reaches the root
+    /// as `Aᵀ f` and its stiffness and damping as `Aᵀ K A`, `Aᵀ B A` (implicit, as at the root).
+    fn couple(&mut self, st: &prehensa_sim::world::ArticulationState, actuation: &mut prehensa_sim::step::Actuation) {
+        let attachment = &self.coupling.attachment;
+        let a = attachment.inverse().adjoint();
+        let root_twist = Vector6::from_fn(|i, _| st.v[i]);
+        let twist = a * root_twist;
+        let at = st.base_pose.compose(attachment);
+        self.at_attachment.clear();
+        let on_body = add_base_coupling(&self.coupling.spring, &at, &twist, &self.pose, &self.twist, &mut self.at_attachment);
+        let force = a.transpose() * self.at_attachment.force.fixed_rows::<6>(0);
+        let stiffness = a.transpose() * self.at_attachment.stiffness.fixed_view::<6, 6>(0, 0) * a;
+        let damping = a.transpose() * self.at_attachment.damping.fixed_view::<6, 6>(0, 0) * a;
+        for r in 0..6 {
+            actuation.force[r] += force[r];
+            for c in 0..6 {
+                actuation.stiffness[(r, c)] += stiffness[(r, c)];
+                actuation.damping[(r, c)] += damping[(r, c)];
+            }
+        }
+        let r = at.rotation;
+        let f = r * Vector3::new(on_body[0], on_body[1], on_body[2]);
+        let m = r * Vector3::new(on_body[3], on_body[4], on_body[5]);
+        let world = -Vector6::new(f[0], f[1], f[2], m[0], m[1], m[2]);
+        (self.rendered, self.saturated) = clamp_wrench(&world, self.coupling.max_force, self.coupling.max_moment);
+    }
 }
 
 /// A free articulated object being simulated, with its joint drives.
@@ -96,6 +150,8 @@ struct SimArticulated {
     rates: Vec<f64>,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
+    /// A device driving its root, if any.
+    device: Option<DeviceLink>,
 }
 
 /// A scene being simulated.
@@ -170,15 +226,7 @@ impl Simulation {
                 joint_damping: vec![],
             });
             poses.push(b.pose);
-            bodies.push(SimBody {
-                name: b.name.clone(),
-                articulation: articulations.len() - 1,
-                device: b.device.clone(),
-                device_pose: b.pose,
-                device_twist: Vector6::zeros(),
-                rendered: Vector6::zeros(),
-                saturated: false,
-            });
+            bodies.push(SimBody { name: b.name.clone(), articulation: articulations.len() - 1, device: b.device.clone().map(|d| DeviceLink::new(d, b.pose)) });
         }
         let mut articulated = Vec::new();
         for o in &scene.articulated {
@@ -199,6 +247,7 @@ impl Simulation {
                 rates: vec![0.0; n],
                 stiffness: o.stiffness.clone(),
                 damping: o.damping.clone(),
+                device: o.device.clone().map(|d| DeviceLink::new(d, o.pose)),
             });
         }
         let mut kinematic = Vec::new();
@@ -418,17 +467,50 @@ impl Simulation {
         Ok(())
     }
 
-    /// Sets the pose (and twist, `(linear; angular)` in the device frame) of a body's device.
-    pub fn set_device_pose(&mut self, name: &str, pose: Pose, twist: Vector6<f64>) -> Result<(), SimulationError> {
-        let i = self.body_index(name)?;
-        if self.bodies[i].device.is_none() {
-            return Err(SimulationError::NoDevice(name.into()));
+    /// The device of the body or articulated object `name`.
+    fn device(&self, name: &str) -> Result<&DeviceLink, SimulationError> {
+        let device = if let Some(b) = self.bodies.iter().find(|b| b.name == name) {
+            b.device.as_ref()
+        } else if let Some(o) = self.articulated.iter().find(|o| o.name == name) {
+            o.device.as_ref()
+        } else {
+            return Err(self.unknown_driven(name));
+        };
+        device.ok_or_else(|| SimulationError::NoDevice(name.into()))
+    }
+
+    fn device_mut(&mut self, name: &str) -> Result<&mut DeviceLink, SimulationError> {
+        let unknown = self.unknown_driven(name);
+        let device = if let Some(b) = self.bodies.iter_mut().find(|b| b.name == name) {
+            b.device.as_mut()
+        } else if let Some(o) = self.articulated.iter_mut().find(|o| o.name == name) {
+            o.device.as_mut()
+        } else {
+            return Err(unknown);
+        };
+        device.ok_or_else(|| SimulationError::NoDevice(name.into()))
+    }
+
+    /// The error for a name that is neither a body nor an articulated object.
+    fn unknown_driven(&self, name: &str) -> SimulationError {
+        SimulationError::UnknownName {
+            kind: "body or articulated object",
+            name: name.into(),
+            have: self.bodies.iter().map(|b| b.name.as_str()).chain(self.articulated.iter().map(|o| o.name.as_str())).collect::<Vec<_>>().join(", "),
         }
+    }
+
+    /// Sets the pose (and twist, `(linear; angular)` in the device frame) of the device handle
+    /// driving a body or an articulated object's root (the handle holds it at the coupling's
+    /// attachment).
+    pub fn set_device_pose(&mut self, name: &str, pose: Pose, twist: Vector6<f64>) -> Result<(), SimulationError> {
         if !pose.to_matrix().iter().all(|x| x.is_finite()) || !twist.iter().all(|x| x.is_finite()) {
+            self.device(name)?;
             return Err(SimulationError::BadTarget { name: name.into(), what: "device pose and twist must be finite".into() });
         }
-        self.bodies[i].device_pose = pose;
-        self.bodies[i].device_twist = twist;
+        let device = self.device_mut(name)?;
+        device.pose = pose;
+        device.twist = twist;
         Ok(())
     }
 
@@ -460,20 +542,16 @@ impl Simulation {
             }
         }
         for body in &mut self.bodies {
-            let Some(device) = &body.device else { continue };
-            let st = &self.state.articulations[body.articulation];
-            let twist = Vector6::from_fn(|i, _| st.v[i]);
+            let Some(device) = &mut body.device else { continue };
             let actuation = &mut self.actuation[body.articulation];
             actuation.clear();
-            let on_body = add_base_coupling(&device.spring, &st.base_pose, &twist, &body.device_pose, &body.device_twist, actuation);
-            // The device feels the opposite of what the body feels, rendered in the world frame.
-            let r = st.base_pose.rotation;
-            let f = r * Vector3::new(on_body[0], on_body[1], on_body[2]);
-            let m = r * Vector3::new(on_body[3], on_body[4], on_body[5]);
-            let world = -Vector6::new(f[0], f[1], f[2], m[0], m[1], m[2]);
-            let (rendered, saturated) = clamp_wrench(&world, device.max_force, device.max_moment);
-            body.rendered = rendered;
-            body.saturated = saturated;
+            device.couple(&self.state.articulations[body.articulation], actuation);
+        }
+        for o in &mut self.articulated {
+            // Added to the drives' actuation, set above.
+            if let Some(device) = &mut o.device {
+                device.couple(&self.state.articulations[o.articulation], &mut self.actuation[o.articulation]);
+            }
         }
         // The actuations are sized from the model when the simulation is built: they always fit.
         step_into(&self.model, &mut self.state, &Inputs { actuation: &self.actuation }, report).expect("a simulation's actuations are sized from its model");
@@ -506,11 +584,8 @@ impl Simulation {
     /// The wrench the device renders, `(force; moment)` world frame, clamped to its limits, and
     /// whether it was clamped at the last step.
     pub fn device_wrench(&self, name: &str) -> Result<(Vector6<f64>, bool), SimulationError> {
-        let b = &self.bodies[self.body_index(name)?];
-        if b.device.is_none() {
-            return Err(SimulationError::NoDevice(name.into()));
-        }
-        Ok((b.rendered, b.saturated))
+        let device = self.device(name)?;
+        Ok((device.rendered, device.saturated))
     }
 
     /// The contacts the collision stage finds at the current state — rigid pairs, pad nodes

@@ -5,6 +5,7 @@ pub mod axis;
 pub mod bending;
 pub mod cycle;
 pub mod gauge;
+pub mod haptic;
 pub mod machine;
 pub mod machine_file;
 pub mod operator;

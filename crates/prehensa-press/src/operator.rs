@@ -83,6 +83,30 @@ pub enum Stage {
     Done,
 }
 
+/// Whoever works the press in a trial: the hands' targets (and a device's handle) each step,
+/// and the commands to the machine.
+pub trait Operator {
+    /// The operator's two hands.
+    fn rigs(&self) -> &[HandRig; 2];
+    /// Where each hand starts (palm pose, posture).
+    fn initial(&self) -> [(Pose, Vec<f64>); 2];
+    /// The sheet's starting pose (its frame: back edge, mid-plane).
+    fn sheet_start(&self) -> Pose;
+    /// The targets for the coming step and the commands to the machine.
+    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError>;
+    /// What it is doing, for progress lines.
+    fn stage_name(&self) -> &'static str;
+    /// Whether the hands carry the sheet's weight now.
+    fn carrying(&self) -> bool;
+    /// Done with the part, hands away.
+    fn done(&self) -> bool;
+    /// The distance between a force-feedback arm's handle and where it holds the sheet, m
+    /// (None without an arm).
+    fn handle_stretch(&self, _sim: &Simulation) -> Result<Option<f64>, SimulationError> {
+        Ok(None)
+    }
+}
+
 /// The smooth 0→1 of a minimum-jerk reach over normalised time.
 pub fn minimum_jerk(t: f64) -> f64 {
     let t = t.clamp(0.0, 1.0);
@@ -112,6 +136,10 @@ pub struct HandRig {
     reach: f64,
     /// The lowest point of all its pads below the palm, palm down (thumb included), m.
     palm_down_depth: f64,
+    /// How far the palm's own pads stand out of its palmar side, m, and the middle of their
+    /// extent along the fingers (palm x), m: where a palm pushes on an edge.
+    palm_pad_depth: f64,
+    palm_pad_middle: f64,
     /// Lateral position (world x) of the hand, m.
     pub x: f64,
 }
@@ -146,12 +174,50 @@ impl HandRig {
         let pulp_above_palm = -lowest_pad(&support, false)?;
         let palm_down_depth = -lowest_pad(&support, true)?;
         let reach = hand.fingertip_positions(&support)?.iter().map(|p| p[0]).fold(0.0, f64::max);
-        Ok(Self { name, hand, support, pulp_above_palm, reach, palm_down_depth, x })
+        // The palm's pads (on the palm link, in its frame).
+        let (mut depth, mut along): (f64, (f64, f64)) = (0.0, (f64::INFINITY, f64::NEG_INFINITY));
+        for pad in hand.pads().map_err(|e| RigError::Pads(e.to_string()))?.into_iter().filter(|p| p.link == "palm") {
+            for n in pad.mesh.nodes() {
+                depth = depth.max(-n[2]);
+                along = (along.0.min(n[0]), along.1.max(n[0]));
+            }
+        }
+        if !along.0.is_finite() {
+            return Err(RigError::Pads("no pad on the palm".into()));
+        }
+        let (palm_pad_depth, palm_pad_middle) = (depth, 0.5 * (along.0 + along.1));
+        Ok(Self { name, hand, support, pulp_above_palm, reach, palm_down_depth, palm_pad_depth, palm_pad_middle, x })
+    }
+
+    /// The fingertips' reach from the palm origin along the fingers, m.
+    pub fn reach(&self) -> f64 {
+        self.reach
     }
 
     /// The palm pose that puts the pulps, palm up, at height `z` with the fingertips at `tip_y`.
     fn under(&self, tip_y: f64, z: f64) -> Pose {
         Pose::new(palm_up(), Vector3::new(self.x, tip_y + self.reach, z - self.pulp_above_palm))
+    }
+
+    /// The palm pose that stands the palm upright, fingers up, its palmar side towards the
+    /// machine (−y), the palm pads' surface at `y` and their middle at height `z` — where a palm
+    /// pushes on a sheet's front edge. The thumb, palmar of the palm, stands above that height
+    /// (its pads start higher along the fingers than the palm's middle: checked by the trial's
+    /// contacts, not assumed).
+    pub fn pushing(&self, y: f64, z: f64) -> Pose {
+        let rotation = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0);
+        Pose::new(rotation, Vector3::new(self.x, y + self.palm_pad_depth, z - self.palm_pad_middle))
+    }
+
+    /// The palm pose that lays the hand flat, palm first, on a plane of outward normal `normal`
+    /// through `point`, fingers along `along` (in the plane), the deepest pad `press` into it.
+    pub fn flat_on(&self, point: &Vector3<f64>, normal: &Vector3<f64>, along: &Vector3<f64>, press: f64) -> Pose {
+        let x = along.normalize();
+        let z = *normal;
+        let y = z.cross(&x);
+        let rotation = Matrix3::from_columns(&[x, y, z]);
+        // The hand's middle over the point (the palm origin half its reach behind it).
+        Pose::new(rotation, point + z * (self.palm_down_depth - press) - x * (0.5 * self.reach) + Vector3::new(self.x - point.x, 0.0, 0.0))
     }
 
     /// The palm pose, palm turned down by `turn` (0–1, a half turn about the fingers' line),
@@ -235,18 +301,6 @@ impl ScriptedOperator {
         }
     }
 
-    /// The sheet's starting pose offset: its back edge `APPROACH` in front of the gauge, carried
-    /// `CARRY_HEIGHT` above the die (y, z of the back edge's mid-plane).
-    pub fn sheet_start(&self) -> (f64, f64) {
-        (self.start_back, self.shoulder + CARRY_HEIGHT + 0.5 * self.thickness)
-    }
-
-    /// Where each hand starts (pose, posture): palms up under the sheet at its start.
-    pub fn initial(&self) -> [(Pose, Vec<f64>); 2] {
-        let z = self.shoulder + CARRY_HEIGHT - 2e-4;
-        self.rigs.clone().map(|r| (r.under(self.hold + APPROACH, z), r.support.clone()))
-    }
-
     fn duration(&self, nominal: f64) -> f64 {
         nominal * self.timing / self.params.speed.max(1e-3)
     }
@@ -257,7 +311,7 @@ impl ScriptedOperator {
     }
 
     /// The operator's targets for the coming step and its commands to the machine.
-    pub fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
+    fn script(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
         let elapsed = t - self.stage_start;
         let careful = self.params.carefulness >= 0.5;
         let carry_z = self.shoulder + CARRY_HEIGHT - 2e-4;
@@ -397,22 +451,7 @@ impl ScriptedOperator {
 
     /// The world pose of the sheet's front segment (the one the hands hold).
     fn front_flange(&self, sim: &Simulation) -> Result<Pose, SimulationError> {
-        let (root, q, _) = sim.articulated_state(crate::workstation::SHEET)?;
-        let poses = prehensa_sim::kinematics::forward_kinematics(&self.sheet, q);
-        Ok(root.compose(&poses[poses.len() - 1]))
-    }
-
-    /// The stage's name, for progress lines.
-    pub fn stage_name(&self) -> &'static str {
-        match self.stage {
-            Stage::Settle => "settle",
-            Stage::Carry => "carry to the gauges",
-            Stage::Lower => "lay on the die",
-            Stage::Pedal => "pedal",
-            Stage::Stroke => "hold during the stroke",
-            Stage::Withdraw => "withdraw",
-            Stage::Done => "done",
-        }
+        crate::workstation::segment_pose(sim, &self.sheet, self.sheet.bodies().len() - 1)
     }
 
     /// The seeded grip offset, m (reported).
@@ -423,6 +462,47 @@ impl ScriptedOperator {
     /// Where the sheet's back edge ends up against the gauge (world y), m.
     pub fn gauge_back(&self) -> f64 {
         self.gauge_back
+    }
+}
+
+impl Operator for ScriptedOperator {
+    fn rigs(&self) -> &[HandRig; 2] {
+        &self.rigs
+    }
+
+    /// Palms up under the sheet at its start.
+    fn initial(&self) -> [(Pose, Vec<f64>); 2] {
+        let z = self.shoulder + CARRY_HEIGHT - 2e-4;
+        self.rigs.clone().map(|r| (r.under(self.hold + APPROACH, z), r.support.clone()))
+    }
+
+    /// The back edge `APPROACH` in front of the gauge, carried `CARRY_HEIGHT` above the die.
+    fn sheet_start(&self) -> Pose {
+        Pose::from_translation(Vector3::new(0.0, self.start_back, self.shoulder + CARRY_HEIGHT + 0.5 * self.thickness))
+    }
+
+    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
+        self.script(t, cycle, sim)
+    }
+
+    fn carrying(&self) -> bool {
+        self.stage == Stage::Carry
+    }
+
+    fn done(&self) -> bool {
+        self.stage == Stage::Done
+    }
+
+    fn stage_name(&self) -> &'static str {
+        match self.stage {
+            Stage::Settle => "settle",
+            Stage::Carry => "carry to the gauges",
+            Stage::Lower => "lay on the die",
+            Stage::Pedal => "pedal",
+            Stage::Stroke => "hold during the stroke",
+            Stage::Withdraw => "withdraw",
+            Stage::Done => "done",
+        }
     }
 }
 

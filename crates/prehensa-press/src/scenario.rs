@@ -10,6 +10,7 @@ use prehensa_sim::config::{ConfigError, Problem, Reader};
 use toml::Table;
 
 use crate::cycle::Bend;
+use crate::haptic::HapticDevice;
 use crate::machine::Machine;
 use crate::machine_file::{default_machine, load_machine, mm};
 use crate::operator::OperatorParams;
@@ -18,12 +19,13 @@ use crate::sheet::Part;
 /// What these files are called in messages.
 const WHAT: &str = "scenario";
 
-const TOP_KEYS: [&str; 10] = ["name", "description", "machine", "duration_s", "seed", "timestep_ms", "layout", "part", "programme", "operator"];
+const TOP_KEYS: [&str; 11] = ["name", "description", "machine", "duration_s", "seed", "timestep_ms", "layout", "part", "programme", "operator", "haptic"];
 const LAYOUT_KEYS: [&str; 2] = ["gauge_fingers_mm", "supports_mm"];
 const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
 const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
 const OPERATOR_KEYS: [&str; 6] = ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm"];
 const HAND_KEYS: [&str; 2] = ["sex", "percentile"];
+const HAPTIC_KEYS: [&str; 4] = ["device", "max_force_n", "max_moment_nm", "bandwidth_hz"];
 
 /// A hand of the operator: sex and percentile of hand length.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +56,8 @@ pub struct Scenario {
     pub part: Part,
     pub programme: Vec<Bend>,
     pub operator: OperatorChoice,
+    /// A force-feedback arm holding the sheet (the thesis's third application), if any.
+    pub haptic: Option<HapticDevice>,
     /// Simulated time, s.
     pub duration: f64,
     pub seed: u64,
@@ -221,6 +225,7 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
         }
     }
     let operator = read_operator(&mut r, &root, seed.unwrap_or(0));
+    let haptic = read_haptic(&mut r, &root);
     r.finish(file, WHAT)?;
     let missing = || ConfigError { file: file.into(), what: WHAT, problems: vec![Problem { field: "(file)".into(), message: "incomplete scenario".into() }] };
     Ok(Scenario {
@@ -231,6 +236,7 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
         part: part.ok_or_else(missing)?,
         programme,
         operator: operator.ok_or_else(missing)?,
+        haptic: haptic.ok_or_else(missing)?,
         duration: duration.ok_or_else(missing)?,
         seed: seed.ok_or_else(missing)?,
         timestep: timestep.ok_or_else(missing)?,
@@ -257,6 +263,28 @@ fn read_operator(r: &mut Reader, root: &Table, seed: u64) -> Option<OperatorChoi
         params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed },
         hands_apart: apart?,
     })
+}
+
+/// The `[haptic]` table: `Some(None)` when absent, `None` when wrong (problems recorded).
+fn read_haptic(r: &mut Reader, root: &Table) -> Option<Option<HapticDevice>> {
+    let Some(t) = r.table_if_present(root, "", "haptic") else { return Some(None) };
+    r.unknown_keys(t, "haptic", &HAPTIC_KEYS);
+    let base = r.choice(
+        t,
+        "haptic",
+        "device",
+        Some("virtuose-6d"),
+        |s| match s {
+            "virtuose-6d" => Some(HapticDevice::VIRTUOSE_6D),
+            _ => None,
+        },
+        "\"virtuose-6d\"",
+    )?;
+    let force = r.positive_or(t, "haptic", "max_force_n", "a force in N", base.max_force);
+    let moment = r.positive_or(t, "haptic", "max_moment_nm", "a moment in N·m", base.max_moment);
+    let bandwidth =
+        if t.contains_key("bandwidth_hz") { r.number_in(t, "haptic", "bandwidth_hz", 0.1, 100.0, "a frequency in Hz") } else { Some(base.bandwidth) };
+    Some(Some(HapticDevice { max_force: force?, max_moment: moment?, bandwidth: bandwidth? }))
 }
 
 /// Reads a scenario file.

@@ -6,16 +6,15 @@
 
 use std::time::Instant;
 
-use nalgebra::Vector3;
 use prehensa_hand::controllers::FingerControl;
 use prehensa_hand::simulation::{Simulation, SimulationError};
 use prehensa_hand::Side;
 use prehensa_sim::stats::{median, percentile};
 use prehensa_sim::step::StepReport;
-use prehensa_sim::Pose;
 
 use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
-use crate::operator::{danger_distance, HandRig, RigError, ScriptedOperator, Stage, LEFT, RIGHT};
+use crate::haptic::HapticOperator;
+use crate::operator::{danger_distance, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
 use crate::ram::RamPhase;
 use crate::scenario::Scenario;
 use crate::workstation::{punch_half_width, punch_tip_height, scene, shoulder_height, WorkstationError, SHEET};
@@ -57,6 +56,20 @@ pub struct Sample {
     pub fingertip_distance: f64,
     /// The sheet's push on the hands, N.
     pub hands_force: f64,
+    /// The force the arm renders, N (0 without one).
+    pub device_force: f64,
+}
+
+/// What the force-feedback arm did over a trial.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DeviceRecord {
+    /// The largest force and moment it rendered, N and N·m (clamped to its limits).
+    pub largest_force: f64,
+    pub largest_moment: f64,
+    /// Steps at which the coupling asked for more than the arm can render.
+    pub saturated_steps: usize,
+    /// The largest distance between the handle and the sheet's held point, m.
+    pub largest_stretch: f64,
 }
 
 /// What a trial found.
@@ -68,6 +81,9 @@ pub struct TrialResult {
     pub sheet_dropped: bool,
     /// The sheet's back edge from the gauge stops when the pedal was pressed, m (None: never).
     pub placement_error: Option<f64>,
+    /// How far the sheet's back edge ended from the gauge stops, towards the operator, m (a
+    /// part taken back out of the machine; None: the pedal never pressed).
+    pub taken_back: Option<f64>,
     /// Per hand (right, left) and finger, the smallest distance to the danger zone, m, and when.
     pub smallest_distance: [[(f64, f64); 5]; 2],
     /// The largest push of the sheet on the hands while the punch was in it, N.
@@ -83,6 +99,8 @@ pub struct TrialResult {
     pub wall: f64,
     /// Steps whose solve hit its sweep limit.
     pub unconverged_steps: usize,
+    /// The force-feedback arm, if the scenario has one.
+    pub device: Option<DeviceRecord>,
     pub timeline: Vec<Sample>,
 }
 
@@ -121,24 +139,27 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         HandRig::new(RIGHT, scenario.operator.right.build(Side::Right)?, -half_apart)?,
         HandRig::new(LEFT, scenario.operator.left.build(Side::Left)?, half_apart)?,
     ];
-    let mut operator = ScriptedOperator::new(
-        scenario.operator.params.clone(),
-        rigs,
-        part.multibody(SHEET)?,
-        zs,
-        part.thickness,
-        part.depth,
-        -first.gauge_x,
-        0.5 * machine.die.width,
-    );
-    let (y0, z0) = operator.sheet_start();
-    let mut sc = scene(machine, part, Pose::from_translation(Vector3::new(0.0, y0, z0)), (first.gauge_x, first.gauge_r), scenario.timestep)?;
+    let device = scenario.haptic.map(|d| d.coupling(part));
+    let mut operator: Box<dyn Operator> = match &device {
+        None => Box::new(ScriptedOperator::new(
+            scenario.operator.params.clone(),
+            rigs,
+            part.multibody(SHEET)?,
+            zs,
+            part.thickness,
+            part.depth,
+            -first.gauge_x,
+            0.5 * machine.die.width,
+        )),
+        Some(coupling) => Box::new(HapticOperator::new(scenario.operator.params.clone(), rigs, part, coupling.clone(), zs, -first.gauge_x)?),
+    };
+    let mut sc = scene(machine, part, operator.sheet_start(), device, (first.gauge_x, first.gauge_r), scenario.timestep)?;
     let initial = operator.initial();
-    for (rig, (pose, _)) in operator.rigs.iter().zip(&initial) {
+    for (rig, (pose, _)) in operator.rigs().iter().zip(&initial) {
         sc.add_hand(rig.name, rig.hand.clone(), FingerControl::JointPd, 1.0, 1.0, *pose);
     }
     let mut sim = Simulation::new(&sc)?;
-    for (rig, (_, q)) in operator.rigs.iter().zip(&initial) {
+    for (rig, (_, q)) in operator.rigs().iter().zip(&initial) {
         sim.place_hand(rig.name, q)?;
     }
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), scenario.programme.clone(), (first.gauge_x, first.gauge_r))?;
@@ -150,6 +171,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         misplaced_bends: 0,
         sheet_dropped: false,
         placement_error: None,
+        taken_back: None,
         smallest_distance: [[(f64::INFINITY, 0.0); 5]; 2],
         flange_on_hands: 0.0,
         carried_fraction: 0.0,
@@ -159,6 +181,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         simulated: 0.0,
         wall: 0.0,
         unconverged_steps: 0,
+        device: scenario.haptic.map(|_| DeviceRecord::default()),
         timeline: Vec::new(),
     };
     let half_width = punch_half_width(&machine.punch);
@@ -215,7 +238,18 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         if matches!(cycle.ram.phase, RamPhase::Bending) {
             result.flange_on_hands = result.flange_on_hands.max(hands_force);
         }
-        if operator.stage == Stage::Carry {
+        let mut device_force = 0.0;
+        if let Some(record) = result.device.as_mut() {
+            let (wrench, saturated) = sim.device_wrench(SHEET)?;
+            device_force = wrench.fixed_rows::<3>(0).norm();
+            record.largest_force = record.largest_force.max(device_force);
+            record.largest_moment = record.largest_moment.max(wrench.fixed_rows::<3>(3).norm());
+            record.saturated_steps += usize::from(saturated);
+            if let Some(stretch) = operator.handle_stretch(&sim)? {
+                record.largest_stretch = record.largest_stretch.max(stretch);
+            }
+        }
+        if operator.carrying() {
             carry_sum += hands_force;
             carry_steps += 1;
         }
@@ -227,6 +261,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
                 fold,
                 fingertip_distance: nearest,
                 hands_force,
+                device_force,
             });
         }
         if k % progress_every == 0 {
@@ -239,10 +274,14 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
                 stage: operator.stage_name(),
             });
         }
-        if cycle.phase == CyclePhase::Finished && operator.stage == Stage::Done && t > 0.5 {
+        if cycle.phase == CyclePhase::Finished && operator.done() && t > 0.5 {
             // The part is done and the hands are away: the trial ends early.
             break;
         }
+    }
+    if result.placement_error.is_some() {
+        let (root, _, _) = sim.articulated_state(SHEET)?;
+        result.taken_back = Some(root.translation.y + first.gauge_x);
     }
     result.carried_fraction = if carry_steps > 0 { carry_sum / carry_steps as f64 / weight } else { 0.0 };
     result.wall = start.elapsed().as_secs_f64();
@@ -295,11 +334,18 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
         "bends": bends,
         "sheet_dropped": result.sheet_dropped,
         "placement_error_mm": result.placement_error.map(|e| e * 1e3),
+        "sheet_taken_back_mm": result.taken_back.map(|e| e * 1e3),
         "smallest_fingertip_distance_mm": {"right": distances(0), "left": distances(1), "overall": result.smallest_fingertip_distance() * 1e3},
         "largest_push_of_the_sheet_on_the_hands_n": result.flange_on_hands,
         "weight_carried_by_the_hands": result.carried_fraction,
         "step_time_us": {"median": result.step_median * 1e6, "p99": result.step_p99 * 1e6, "max": result.step_max * 1e6},
         "unconverged_steps": result.unconverged_steps,
+        "haptic_arm": result.device.map(|d| json!({
+            "largest_force_n": d.largest_force,
+            "largest_moment_nm": d.largest_moment,
+            "saturated_steps": d.saturated_steps,
+            "largest_stretch_mm": d.largest_stretch * 1e3,
+        })),
         "real_time_factor": result.real_time_factor(),
     })
 }

@@ -130,9 +130,16 @@ fn boxed(name: &str, size: Vector3<f64>, centre: Vector3<f64>) -> SceneFixed {
 }
 
 /// The scene of `machine` with the sheet `part` (hinges held by drives of `hinge_stiffness`,
-/// N·m/rad, critically damped for its flanges) at `sheet_pose`, the ram at top dead centre and
-/// the gauges at (x, r).
-pub fn scene(machine: &Machine, part: &Part, sheet_pose: Pose, gauge: (f64, f64), timestep: f64) -> Result<Scene, WorkstationError> {
+/// N·m/rad, critically damped for its flanges) at `sheet_pose`, held by a force-feedback arm's
+/// `device` coupling if any, the ram at top dead centre and the gauges at (x, r).
+pub fn scene(
+    machine: &Machine,
+    part: &Part,
+    sheet_pose: Pose,
+    device: Option<prehensa_hand::scene::DeviceCoupling>,
+    gauge: (f64, f64),
+    timestep: f64,
+) -> Result<Scene, WorkstationError> {
     let mut scene = Scene { timestep, ..Scene::new() };
     let zs = shoulder_height(machine);
     scene.add_fixed(SceneFixed { name: "floor".into(), shape: Shape::HalfSpace, pose: Pose::identity(), material: "steel".into() });
@@ -210,8 +217,20 @@ pub fn scene(machine: &Machine, part: &Part, sheet_pose: Pose, gauge: (f64, f64)
         q: vec![0.0; n],
         stiffness: vec![stiffness; n],
         damping: vec![damping; n],
+        device,
     });
     Ok(scene)
+}
+
+/// The world pose of segment `index` of the sheet `chain` (as the workstation built it).
+pub fn segment_pose(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+    index: usize,
+) -> Result<Pose, prehensa_hand::simulation::SimulationError> {
+    let (root, q, _) = sim.articulated_state(SHEET)?;
+    let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
+    Ok(root.compose(&poses[index]))
 }
 
 /// The hinge drive stiffness of a part, N·m/rad: its whole weight on a lever of its depth

@@ -19,7 +19,7 @@ fn one_bend_reaches_its_angle_on_the_die() {
     // Flat on the shoulders, the bend line on the die axis, the back edge on the gauge's stops.
     let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.15, zs + 0.5 * part.thickness));
     let gauge = (0.15, 0.0);
-    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, gauge, 1e-3).unwrap()).unwrap();
+    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, gauge, 1e-3).unwrap()).unwrap();
     let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, gauge).unwrap();
     let mut report = StepReport::default();
@@ -56,7 +56,7 @@ fn a_sheet_off_the_gauges_stops_the_stroke_as_misplaced() {
     let zs = shoulder_height(&machine);
     // The bend line 20 mm in front of the punch: nobody pushed the sheet to the stops.
     let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.13, zs + 0.5 * part.thickness));
-    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, (0.15, 0.0), 1e-3).unwrap()).unwrap();
+    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, (0.15, 0.0), 1e-3).unwrap()).unwrap();
     let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, (0.15, 0.0)).unwrap();
     let mut report = StepReport::default();

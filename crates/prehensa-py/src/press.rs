@@ -48,13 +48,13 @@ pub fn bending_force(uts: f64, length: f64, thickness: f64, die_opening: f64) ->
 
 /// Runs a scenario file (docs/scenarios.md) to its end: (summary as JSON text, timeline rows of
 /// time s, ram travel m, ram speed m/s, fold rad, nearest fingertip distance m, push on the
-/// hands N).
+/// hands N, force the haptic arm renders N).
 #[pyfunction]
 #[pyo3(name = "_run_scenario")]
-pub fn run_scenario(path: std::path::PathBuf) -> PyResult<(String, Vec<[f64; 6]>)> {
+pub fn run_scenario(path: std::path::PathBuf) -> PyResult<(String, Vec<[f64; 7]>)> {
     let scenario = prehensa_press::scenario::load_scenario(&path).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let result = prehensa_press::trial::run_trial(&scenario, |_| {}).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let summary = prehensa_press::trial::summary_json(&scenario, &result).to_string();
-    let timeline = result.timeline.iter().map(|s| [s.time, s.ram_travel, s.ram_speed, s.fold, s.fingertip_distance, s.hands_force]).collect();
+    let timeline = result.timeline.iter().map(|s| [s.time, s.ram_travel, s.ram_speed, s.fold, s.fingertip_distance, s.hands_force, s.device_force]).collect();
     Ok((summary, timeline))
 }

@@ -58,14 +58,15 @@ def bending_force(uts: npt.ArrayLike, length: float, thickness: float, die_openi
 
 
 #: The columns of :func:`run_scenario`'s timeline.
-TIMELINE_FIELDS = ("time", "ram_travel", "ram_speed", "fold", "fingertip_distance", "hands_force")
+TIMELINE_FIELDS = ("time", "ram_travel", "ram_speed", "fold", "fingertip_distance", "hands_force", "device_force")
 
 
 def run_scenario(path: Union[str, PathLike]) -> tuple[dict, np.ndarray]:
     """Runs the scenario file at ``path`` to its end, as ``prehensa run`` does: returns its
     summary (the ``summary.json`` fields of docs/scenarios.md, as a dict) and its timeline, a
-    numpy structured array with the fields of :data:`TIMELINE_FIELDS` (s, m, m/s, rad, m, N)
-    sampled every 10 ms. Raises ``ValueError`` naming every problem of a bad file."""
+    numpy structured array with the fields of :data:`TIMELINE_FIELDS` (s, m, m/s, rad, m, N, N;
+    ``device_force`` is the force a scenario's haptic arm renders, 0 without one) sampled every
+    10 ms. Raises ``ValueError`` naming every problem of a bad file."""
     summary, rows = _native._run_scenario(str(path))
     table = np.asarray(rows, dtype=np.float64).reshape(-1, len(TIMELINE_FIELDS))
     timeline = np.zeros(len(table), dtype=[(name, np.float64) for name in TIMELINE_FIELDS])
