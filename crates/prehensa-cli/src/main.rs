@@ -9,6 +9,7 @@ mod plot;
 mod press;
 mod run;
 mod stability;
+mod standards;
 mod trial_report;
 
 use clap::{Parser, Subcommand};
@@ -43,6 +44,11 @@ enum Command {
     Bench(bench::BenchArgs),
     /// The press brake: air-bending geometry and force, machine files.
     Press(press::PressArgs),
+    /// ISO 13855 minimum distance S = K T + C of a protective device (and a laser AOPD's beam
+    /// distance below the punch tip), with its steps.
+    Iso13855(standards::Iso13855Args),
+    /// ISO 13857 (Table 4) safety distance for reaching through an opening.
+    Iso13857(standards::Iso13857Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -64,5 +70,7 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(args),
         Command::Experiment(args) => experiment::run(args),
         Command::Press(args) => press::run(args),
+        Command::Iso13855(args) => standards::run_13855(args),
+        Command::Iso13857(args) => standards::run_13857(args),
     }
 }

@@ -1,16 +1,8 @@
 //! `prehensa press …` from the outside: the JSON of a bend and its inverse, the refusals.
 
-use std::process::Command;
+mod common;
 
-fn prehensa(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_prehensa")).args(args).env("RUST_BACKTRACE", "0").output().expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = prehensa(args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("one JSON object")
-}
+use common::{json, prehensa};
 
 #[test]
 fn bend_depth_and_angle_round_trip() {

@@ -12,5 +12,6 @@ pub mod operator;
 pub mod ram;
 pub mod scenario;
 pub mod sheet;
+pub mod standards;
 pub mod trial;
 pub mod workstation;

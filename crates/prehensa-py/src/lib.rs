@@ -9,6 +9,7 @@ mod fem;
 mod gains;
 mod hand;
 mod press;
+mod safety;
 mod simulation;
 
 use pyo3::prelude::*;
@@ -42,5 +43,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(press::bend_limits, m)?)?;
     m.add_function(wrap_pyfunction!(press::bending_force, m)?)?;
     m.add_function(wrap_pyfunction!(press::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(safety::iso13855, m)?)?;
+    m.add_function(wrap_pyfunction!(safety::iso13857, m)?)?;
     Ok(())
 }
