@@ -11,12 +11,12 @@ use prehensa_press::scenario::{load_scenario, parse_scenario, Scenario};
 use prehensa_press::trial::{run_trial, summary_json};
 
 /// The bundled default scenario, compiled in (its machine is the bundled default machine).
-const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/careful-single-bend.toml");
+const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/careful-three-bends.toml");
 
 /// Arguments of `prehensa run`.
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// The scenario file (TOML, docs/scenarios.md); the bundled `scenarios/careful-single-bend.toml` if absent.
+    /// The scenario file (TOML, docs/scenarios.md); the bundled `scenarios/careful-three-bends.toml` if absent.
     scenario: Option<PathBuf>,
     /// Folder for summary.json and report.html.
     #[arg(long, default_value = "out/trial")]
@@ -28,7 +28,7 @@ pub struct RunArgs {
 
 /// The bundled default scenario.
 pub fn bundled_scenario() -> Result<Scenario> {
-    Ok(parse_scenario(DEFAULT_SCENARIO, "scenarios/careful-single-bend.toml (bundled)", Path::new("scenarios"))?)
+    Ok(parse_scenario(DEFAULT_SCENARIO, "scenarios/careful-three-bends.toml (bundled)", Path::new("scenarios"))?)
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
@@ -67,14 +67,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let report_path = args.out.join("report.html");
     std::fs::write(&report_path, crate::trial_report::html(&scenario, &result, &summary)).with_context(|| format!("writing {}", report_path.display()))?;
     for (i, b) in result.bends.iter().enumerate() {
-        println!(
-            "  bend {}: {:.2}° for {:.2}° programmed (bend line {:.2} mm from the punch), cycle {:.2} s",
-            i + 1,
-            b.reached_angle.to_degrees(),
-            b.programmed_angle.to_degrees(),
-            b.position_error * 1e3,
-            b.finished_at - b.started_at
-        );
+        println!("  bend {}: {b}", i + 1);
     }
     println!(
         "  sheet dropped: {}; smallest fingertip distance to the danger zone {:.1} mm; real-time factor {:.2} (median step {:.0} µs)",

@@ -59,6 +59,20 @@ pub struct BendRecord {
     pub finished_at: f64,
 }
 
+impl std::fmt::Display for BendRecord {
+    /// `90.01° for 90.00° programmed (bend line 0.12 mm from the punch), cycle 3.73 s`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:.2}° for {:.2}° programmed (bend line {:.2} mm from the punch), cycle {:.2} s",
+            self.reached_angle.to_degrees(),
+            self.programmed_angle.to_degrees(),
+            self.position_error * 1e3,
+            self.finished_at - self.started_at
+        )
+    }
+}
+
 /// The operator's commands to the machine this step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OperatorCommand {
@@ -151,6 +165,11 @@ impl BendingCycle {
         0.25 * self.machine.die.opening
     }
 
+    /// The hinge the last bend folded (the first before any).
+    pub fn last_folded_hinge(&self) -> usize {
+        self.records.iter().rev().find_map(|r| r.hinge).unwrap_or(0)
+    }
+
     /// The punch tip's depth below the die's shoulder plane, m (negative above it).
     pub fn punch_depth(&self) -> f64 {
         self.ram.state.position - self.machine.open_height()
@@ -161,12 +180,14 @@ impl BendingCycle {
     fn hinge_under_punch(&self, sim: &Simulation) -> Result<Option<(usize, f64, f64)>, CycleError> {
         let (root, q, _) = sim.articulated_state(SHEET)?;
         let poses = forward_kinematics(&self.sheet, q);
-        let up = root.rotation.column(2)[2];
-        let sign = if up >= 0.0 { 1.0 } else { -1.0 };
         Ok((0..self.part.bend_lines.len())
             .map(|i| {
                 let hinge: Pose = root.compose(&poses[i + 1]);
-                (i, hinge.translation.y.abs(), sign)
+                // Raising the flanges folds the hinge towards the side the sheet's top faces there
+                // (an unfolded hinge's frame is turned as the segment before it; an earlier bend
+                // may have stood the root up).
+                let up = hinge.rotation.column(2)[2];
+                (i, hinge.translation.y.abs(), if up >= 0.0 { 1.0 } else { -1.0 })
             })
             .min_by(|a, b| a.1.total_cmp(&b.1)))
     }

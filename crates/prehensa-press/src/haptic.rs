@@ -16,14 +16,14 @@
 //! lifts the bent part out of the die; and follows it back while the hands pull it out, their
 //! palms on the inner face of the risen front flange.
 
-use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 use prehensa_hand::scene::DeviceCoupling;
 use prehensa_hand::simulation::{Simulation, SimulationError};
 use prehensa_sim::coupling::SpatialSpring;
 use prehensa_sim::Pose;
 
 use crate::cycle::{BendingCycle, CyclePhase, OperatorCommand};
-use crate::operator::{minimum_jerk, HandRig, Operator, OperatorParams};
+use crate::operator::{blend, minimum_jerk, HandRig, Operator, OperatorParams};
 use crate::sheet::Part;
 use crate::workstation::{segment_pose, SHEET};
 
@@ -229,14 +229,6 @@ impl HapticOperator {
             self.rigs[i].flat_on(&point, &normal, &along, PRESS)
         }))
     }
-}
-
-/// Interpolates two poses (translation linearly, rotation along the shortest arc).
-fn blend(a: &Pose, b: &Pose, s: f64) -> Pose {
-    let qa = UnitQuaternion::from_matrix(&a.rotation);
-    let qb = UnitQuaternion::from_matrix(&b.rotation);
-    let q = qa.slerp(&qb, s);
-    Pose::new(*q.to_rotation_matrix().matrix(), a.translation + (b.translation - a.translation) * s)
 }
 
 impl Operator for HapticOperator {

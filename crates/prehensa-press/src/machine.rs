@@ -67,6 +67,9 @@ pub struct Punch {
     pub height: f64,
     /// Length along the bed, m.
     pub length: f64,
+    /// The width of its blade above the flanks, m (a narrow "sword" punch clears flanges a wide
+    /// one would hit); None: flanks up to a quarter of its height (at most 40 mm).
+    pub blade_width: Option<f64>,
 }
 
 /// One phase's speed and acceleration, m/s and m/s².

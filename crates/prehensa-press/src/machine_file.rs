@@ -18,7 +18,7 @@ pub const SAFE_SPEED: f64 = 0.010;
 const TOP_KEYS: [&str; 9] = ["name", "rated_force_kN", "frame", "die", "punch", "ram", "back_gauge", "supports", "controls"];
 const FRAME_KEYS: [&str; 5] = ["working_length_mm", "distance_between_uprights_mm", "throat_depth_mm", "bed_height_mm", "height_mm"];
 const DIE_KEYS: [&str; 6] = ["opening_mm", "shoulder_radius_mm", "angle_deg", "height_mm", "width_mm", "length_mm"];
-const PUNCH_KEYS: [&str; 4] = ["tip_radius_mm", "angle_deg", "height_mm", "length_mm"];
+const PUNCH_KEYS: [&str; 5] = ["tip_radius_mm", "angle_deg", "height_mm", "length_mm", "blade_width_mm"];
 const RAM_KEYS: [&str; 10] =
     ["stroke_mm", "daylight_mm", "speed_change_above_sheet_mm", "decompression_mm", "approach", "closing", "bending", "decompression", "return", "stopping"];
 const MOTION_KEYS: [&str; 2] = ["speed_mm_s", "acceleration_mm_s2"];
@@ -86,7 +86,8 @@ fn read_punch(r: &mut Reader, root: &Table) -> Option<Punch> {
     let angle = angle(r, t, "punch");
     let height = mm(r.positive(t, "punch", "height_mm", "height in mm"));
     let length = mm(r.positive(t, "punch", "length_mm", "length in mm"));
-    Some(Punch { tip_radius: tip?, angle: angle?, height: height?, length: length? })
+    let blade = if t.contains_key("blade_width_mm") { mm(r.positive(t, "punch", "blade_width_mm", "a width in mm")).map(Some) } else { Some(None) };
+    Some(Punch { tip_radius: tip?, angle: angle?, height: height?, length: length?, blade_width: blade? })
 }
 
 fn read_stopping(r: &mut Reader, ram: &Table) -> Option<StoppingPerformance> {
@@ -258,6 +259,16 @@ pub fn parse_machine(text: &str, file: &str) -> Result<Machine, ConfigError> {
         }
         if p.tip_radius > 0.5 * d.opening {
             r.problem("punch.tip_radius_mm", format!("expected at most half the die opening ({} mm), got {} mm", d.opening * 5e2, p.tip_radius * 1e3));
+        }
+        if p.blade_width.is_some_and(|w| !(w > 2.0 * p.tip_radius && w < p.height)) {
+            r.problem(
+                "punch.blade_width_mm",
+                format!(
+                    "expected wider than the tip ({} mm) and less than the punch's height, got {} mm",
+                    2e3 * p.tip_radius,
+                    p.blade_width.unwrap_or(0.0) * 1e3
+                ),
+            );
         }
     }
     if let (Some(f), Some(d)) = (&frame, &die) {

@@ -15,9 +15,16 @@
 //! Speed scales every motion; the seed draws small grip and timing variations, so the same seed
 //! gives a bit-identical trial. The sheet is held only through the contact solve.
 //!
-//! Not yet: several bends with re-grasping and turning the part.
+//! Several bends: after a stroke the bent part tips onto the die and the front supports by its
+//! own weight (its front portion the heavier), the new flange standing at the back. The
+//! operator's hands come round in front of it, palms upright on its front edge, and push it back
+//! over the die and the supports until that flange's outer face meets the gauge stops (each bend
+//! after the first is gauged on the previous flange), then the pedal again. (Carrying it there
+//! on the palms, as the first bend does, failed: with the part's weight shared with the die
+//! behind the hands, steel dragging on steel beats skin on steel and the part fell short.) Not
+//! yet: turning the part over or end for end between bends, and removing and stacking it.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use prehensa_hand::anatomy::{dof_index, Finger};
 use prehensa_hand::simulation::{Simulation, SimulationError};
 use prehensa_hand::Hand;
@@ -63,6 +70,14 @@ const SINK: f64 = 0.006;
 const ON_TOP_UNTIL: f64 = 0.05;
 /// Each leg of the hand's way round the sheet's front edge, s at speed 1.
 const LEG: f64 = 0.2;
+/// Each leg of the hands' way round to the part's front edge after a bend, and the push, s at
+/// speed 1.
+const REGRASP_LEG: f64 = 0.4;
+const PUSH: f64 = 0.8;
+/// How far in front of the front edge the palms come, and how far past its place at the stops
+/// they push (their pads take up the difference), m.
+const PALM_GAP: f64 = 0.02;
+const PUSH_PAST: f64 = 0.002;
 
 /// Where the operator is in its script.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,6 +94,10 @@ pub enum Stage {
     Stroke,
     /// Hands going down and away from the sheet.
     Withdraw,
+    /// Hands round to the bent part's front edge for the next bend.
+    Regrasp,
+    /// Palms pushing it back to the gauge stops.
+    Push,
     /// Done with the part.
     Done,
 }
@@ -105,6 +124,14 @@ pub trait Operator {
     fn handle_stretch(&self, _sim: &Simulation) -> Result<Option<f64>, SimulationError> {
         Ok(None)
     }
+}
+
+/// Interpolates two poses (translation linearly, rotation along the shortest arc).
+pub fn blend(a: &Pose, b: &Pose, s: f64) -> Pose {
+    let qa = UnitQuaternion::from_matrix(&a.rotation);
+    let qb = UnitQuaternion::from_matrix(&b.rotation);
+    let q = qa.slerp(&qb, s);
+    Pose::new(*q.to_rotation_matrix().matrix(), a.translation + (b.translation - a.translation) * s)
 }
 
 /// The smooth 0→1 of a minimum-jerk reach over normalised time.
@@ -256,6 +283,11 @@ pub struct ScriptedOperator {
     front_edge: f64,
     /// When the careless operator's hand on top started leaving, s.
     on_top_left: Option<f64>,
+    /// Where the hands rest while the operator presses the pedal (under the sheet for the first
+    /// bend, on its front edge for the later ones).
+    resting: [Pose; 2],
+    /// Where the palms push the front edge from and to for the next bend (world y), m.
+    push: (f64, f64),
 }
 
 impl ScriptedOperator {
@@ -298,6 +330,8 @@ impl ScriptedOperator {
             withdraw_from,
             front_edge: gauge_back + depth,
             on_top_left: None,
+            resting: [Pose::identity(); 2],
+            push: (0.0, 0.0),
         }
     }
 
@@ -343,18 +377,21 @@ impl ScriptedOperator {
                 let s = minimum_jerk(elapsed / self.duration(LOWER));
                 poses = [0, 1].map(|i| under(&self.rigs[i], pushed, lifted_z + s * (laid_z - lifted_z)));
                 if s >= 1.0 {
+                    self.resting = [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z));
                     self.advance(Stage::Pedal, t);
                 }
             }
             Stage::Pedal => {
-                poses = [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z));
+                poses = self.resting;
                 command.run = elapsed >= self.params.reaction_time * self.timing;
                 if command.run {
                     self.advance(Stage::Stroke, t);
+                    self.on_top_left = None;
+                    self.front_edge = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?.1;
                     if !careful {
                         // Hold on to the front flange: the grip relative to it, followed from now on.
                         let front = self.front_flange(sim)?;
-                        self.ride = Some([0, 1].map(|i| front.inverse().compose(&under(&self.rigs[i], pushed, laid_z))));
+                        self.ride = Some([0, 1].map(|i| front.inverse().compose(&self.resting[i])));
                     }
                 }
             }
@@ -371,12 +408,12 @@ impl ScriptedOperator {
                         if gap < ON_TOP_UNTIL && self.on_top_left.is_none() {
                             self.on_top_left = Some(t);
                         }
-                        both[1] = self.on_top(&self.rigs[1], elapsed, self.on_top_left.map(|t0| t - t0), pushed, laid_z);
+                        both[1] = self.on_top(&self.rigs[1], elapsed, self.on_top_left.map(|t0| t - t0), laid_z);
                         poses = both;
                     }
                     None => {
                         // Hands down and away before the punch reaches the sheet.
-                        poses = [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z));
+                        poses = self.resting;
                         self.advance(Stage::Withdraw, t);
                     }
                 }
@@ -388,10 +425,7 @@ impl ScriptedOperator {
             Stage::Withdraw => {
                 command.run = cycle.phase == CyclePhase::Stroke;
                 let s = minimum_jerk(elapsed / self.duration(WITHDRAW));
-                let from = match self.ride {
-                    Some(_) => self.withdraw_from,
-                    None => [0, 1].map(|i| under(&self.rigs[i], pushed, laid_z)),
-                };
+                let from = self.withdraw_from;
                 poses = [0, 1].map(|i| {
                     let mut p = from[i];
                     p.translation += Vector3::new(0.0, 0.15 * s, -0.04 * minimum_jerk(2.0 * elapsed / self.duration(WITHDRAW)));
@@ -399,14 +433,56 @@ impl ScriptedOperator {
                 });
                 if s >= 1.0 && cycle.phase != CyclePhase::Stroke {
                     self.withdraw_from = poses;
-                    self.advance(Stage::Done, t);
+                    if cycle.phase == CyclePhase::Finished {
+                        self.advance(Stage::Done, t);
+                    } else {
+                        // The next bend: its flange's outer face (what of the part lies below the
+                        // gauge fingers' tops at its back) is to go to the stops, the part pushed
+                        // that far by its front edge.
+                        let top = self.shoulder + cycle.machine.back_gauge.finger_size[2];
+                        let (back, _) = crate::workstation::sheet_extent(sim, &self.sheet, |p| p.z < top)?;
+                        let (_, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
+                        if !(back.is_finite() && front.is_finite()) {
+                            // Nothing of the part is where a part on the die would be.
+                            self.advance(Stage::Done, t);
+                        } else {
+                            let stop = -cycle.programme[cycle.bend].gauge_x;
+                            self.front_edge = front;
+                            self.push = (front + PALM_GAP, front - (back - stop) - PUSH_PAST);
+                            self.advance(Stage::Regrasp, t);
+                        }
+                    }
+                }
+            }
+            Stage::Regrasp => {
+                // Forward under the part and out in front of its front edge, low (a hand that
+                // was above the sheet comes down in front of it), turning palm up; then up,
+                // upright, the palms a little in front of the edge.
+                let leg = self.duration(REGRASP_LEG);
+                let height = self.shoulder + 0.5 * self.thickness;
+                let low = self.shoulder - SINK - 0.03;
+                let ways = [0, 1].map(|i| [self.withdraw_from[i], under(&self.rigs[i], self.front_edge + 0.1, low), self.rigs[i].pushing(self.push.0, height)]);
+                let k = usize::from(elapsed >= leg);
+                let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
+                poses = [0, 1].map(|i| blend(&ways[i][k], &ways[i][k + 1], s));
+                if elapsed >= 2.0 * leg && cycle.phase == CyclePhase::Ready {
+                    self.advance(Stage::Push, t);
+                }
+            }
+            Stage::Push => {
+                let s = minimum_jerk(elapsed / self.duration(PUSH));
+                let height = self.shoulder + 0.5 * self.thickness;
+                poses = [0, 1].map(|i| self.rigs[i].pushing(self.push.0 + s * (self.push.1 - self.push.0), height));
+                if s >= 1.0 {
+                    self.resting = poses;
+                    self.advance(Stage::Pedal, t);
                 }
             }
             Stage::Done => {
                 poses = self.withdraw_from;
             }
         }
-        if !matches!(self.stage, Stage::Withdraw | Stage::Done) {
+        if !matches!(self.stage, Stage::Withdraw | Stage::Regrasp | Stage::Done) {
             self.withdraw_from = poses;
         }
         for (rig, pose) in self.rigs.iter().zip(poses) {
@@ -415,38 +491,37 @@ impl ScriptedOperator {
         Ok(command)
     }
 
-    /// The careless operator's other hand during the stroke, `elapsed` after the pedal: down
-    /// from under the sheet, out past its front edge, up while turning palm down, back over the
-    /// sheet to the punch line, down onto it; `leaving` s after the punch came close, up and out.
-    fn on_top(&self, rig: &HandRig, elapsed: f64, leaving: Option<f64>, pushed: f64, laid_z: f64) -> Pose {
+    /// The careless operator's other hand during the stroke, `elapsed` after the pedal: from
+    /// where it rested at the pedal (under the sheet, or on its front edge) down, out past the
+    /// front edge, up while turning palm down, back over the sheet to the punch line, down onto
+    /// it; `leaving` s after the punch came close, up and out.
+    fn on_top(&self, rig: &HandRig, elapsed: f64, leaving: Option<f64>, laid_z: f64) -> Pose {
         let top = self.shoulder + self.thickness;
         let out = self.front_edge + 0.03;
         let under_tip = -0.002;
-        // (fingertip y, pad height, turn) at each waypoint.
+        let start = self.resting[1];
         let ways = [
-            (pushed, laid_z, 0.0),
-            (pushed, laid_z - 0.03, 0.0),
-            (out, laid_z - 0.03, 0.0),
-            (out, top + 0.06, 1.0),
-            (under_tip, top + 0.02, 1.0),
-            (under_tip, top + 5e-4, 1.0),
+            start,
+            Pose::new(start.rotation, start.translation - Vector3::new(0.0, 0.0, 0.03)),
+            rig.turned(out, laid_z - 0.03, 0.0),
+            rig.turned(out, top + 0.06, 1.0),
+            rig.turned(under_tip, top + 0.02, 1.0),
+            rig.turned(under_tip, top + 5e-4, 1.0),
         ];
         let leg = self.duration(LEG);
-        let (y, z, turn) = match leaving {
+        match leaving {
             Some(left) => {
                 // Up first, then out past the front edge and high, clear of the flange's sweep.
                 let up = minimum_jerk(2.0 * left / self.duration(WITHDRAW));
                 let away = minimum_jerk(left / self.duration(WITHDRAW));
-                (under_tip + away * (self.front_edge + 0.15 - under_tip), top + 5e-4 + 0.05 * up + 0.2 * away, 1.0)
+                rig.turned(under_tip + away * (self.front_edge + 0.15 - under_tip), top + 5e-4 + 0.05 * up + 0.2 * away, 1.0)
             }
             None => {
                 let k = ((elapsed / leg).floor() as usize).min(ways.len() - 2);
                 let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
-                let (a, b) = (ways[k], ways[k + 1]);
-                (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1), a.2 + s * (b.2 - a.2))
+                blend(&ways[k], &ways[k + 1], s)
             }
-        };
-        rig.turned(y, z, turn)
+        }
     }
 
     /// The world pose of the sheet's front segment (the one the hands hold).
@@ -501,6 +576,8 @@ impl Operator for ScriptedOperator {
             Stage::Pedal => "pedal",
             Stage::Stroke => "hold during the stroke",
             Stage::Withdraw => "withdraw",
+            Stage::Regrasp => "hands to the part's front edge",
+            Stage::Push => "push it to the gauges",
             Stage::Done => "done",
         }
     }

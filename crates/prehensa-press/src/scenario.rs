@@ -20,7 +20,7 @@ use crate::sheet::Part;
 const WHAT: &str = "scenario";
 
 const TOP_KEYS: [&str; 11] = ["name", "description", "machine", "duration_s", "seed", "timestep_ms", "layout", "part", "programme", "operator", "haptic"];
-const LAYOUT_KEYS: [&str; 2] = ["gauge_fingers_mm", "supports_mm"];
+const LAYOUT_KEYS: [&str; 3] = ["gauge_fingers_mm", "supports_mm", "punch_blade_width_mm"];
 const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
 const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
 const OPERATOR_KEYS: [&str; 6] = ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm"];
@@ -160,6 +160,16 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
                 m.back_gauge.finger_positions = v.iter().map(|x| x * 1e-3).collect();
             }
         }
+        if layout.contains_key("punch_blade_width_mm") {
+            // The punch mounted for this part: a blade of this width above its flanks.
+            if let (Some(w), Some(m)) = (mm(r.positive(layout, "layout", "punch_blade_width_mm", "a width in mm")), machine.as_mut()) {
+                if w > 2.0 * m.punch.tip_radius && w < m.punch.height {
+                    m.punch.blade_width = Some(w);
+                } else {
+                    r.problem("layout.punch_blade_width_mm", format!("expected wider than the punch tip and less than its height, got {} mm", w * 1e3));
+                }
+            }
+        }
         if layout.contains_key("supports_mm") {
             if let (Some(v), Some(m)) = (r.number_list(layout, "layout", "supports_mm"), machine.as_mut()) {
                 if v.len() != m.supports.len() {
@@ -202,24 +212,29 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
                 );
             }
         }
-        if programme.len() > 1 {
-            r.problem(
-                "programme",
-                format!(
-                    "{} bends: the scripted operator places a flat part once and does not yet re-grasp and turn it between bends; give one bend",
-                    programme.len()
-                ),
-            );
+        // The scripted operator makes the bends on the part's lines in order, the first gauged
+        // on the back edge (X = the line's distance from it), each later one on the flange the
+        // bend before stood up at the back: X = the distance between the two lines plus the
+        // thickness (the flange's outer face), which needs that flange upright (a 90° bend).
+        if programme.len() > part.bend_lines.len() {
+            r.problem("programme", format!("{} bends for a part with {} bend lines", programme.len(), part.bend_lines.len()));
         }
-        if let Some(first) = programme.first() {
-            if !part.bend_lines.iter().any(|y| (y - first.gauge_x).abs() < 1e-6) {
+        for (k, (bend, line)) in programme.iter().zip(&part.bend_lines).enumerate() {
+            let (expected, gauged_on) = if k == 0 {
+                (*line, "the back edge: the first bend line's distance from it".to_string())
+            } else {
+                (line - part.bend_lines[k - 1] + part.thickness, format!("the flange of bend {k}: lines {k} and {} apart plus the thickness", k + 1))
+            };
+            if (bend.gauge_x - expected).abs() > 1e-6 {
                 r.problem(
-                    "programme[0].gauge_x_mm",
-                    format!(
-                        "expected the distance of one of the part's bend lines from its back edge ({:?} mm), got {} mm",
-                        part.bend_lines.iter().map(|y| y * 1e3).collect::<Vec<_>>(),
-                        first.gauge_x * 1e3
-                    ),
+                    &format!("programme[{k}].gauge_x_mm"),
+                    format!("expected {:.1} mm (gauged on {gauged_on}), got {} mm", expected * 1e3, bend.gauge_x * 1e3),
+                );
+            }
+            if k + 1 < programme.len() && (bend.angle - std::f64::consts::FRAC_PI_2).abs() > 1f64.to_radians() {
+                r.problem(
+                    &format!("programme[{k}].angle_deg"),
+                    format!("expected 90° (the next bend is gauged on this flange, which must stand upright), got {:.1}°", bend.angle.to_degrees()),
                 );
             }
         }
@@ -332,6 +347,15 @@ mod tests {
             .unwrap_err();
         let text = e.to_string();
         assert!(text.contains("programme[0].angle_deg") && text.contains("programme[0].gauge_x_mm"), "{text}");
+        // Several bends: each later one gauged on the flange before (lines' spacing + t), after
+        // an upright (90°) flange.
+        const THREE: &str = include_str!("../../../scenarios/careful-three-bends.toml");
+        assert_eq!(parse_scenario(THREE, "three.toml", Path::new(".")).unwrap().programme.len(), 3);
+        let e =
+            parse_scenario(&THREE.replacen("gauge_x_mm = 72", "gauge_x_mm = 70", 1).replacen("angle_deg = 90", "angle_deg = 120", 1), "t.toml", Path::new("."))
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("programme[1].gauge_x_mm") && e.contains("expected 72.0 mm") && e.contains("programme[0].angle_deg"), "{e}");
         // A missing machine file is named with the scenario's field.
         let e = parse_scenario(&CAREFUL.replace("machine = \"default\"", "machine = \"no-such-machine.toml\""), "c.toml", Path::new(".")).unwrap_err();
         assert!(e.to_string().contains("cannot read"), "{e}");

@@ -17,7 +17,7 @@ use crate::haptic::HapticOperator;
 use crate::operator::{danger_distance, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
 use crate::ram::RamPhase;
 use crate::scenario::Scenario;
-use crate::workstation::{punch_half_width, punch_tip_height, scene, shoulder_height, WorkstationError, SHEET};
+use crate::workstation::{punch_half_width, punch_tip_height, scene, sheet_extent, shoulder_height, WorkstationError, SHEET};
 
 /// The fingers, in the order of `fingertip_positions`.
 pub const FINGERS: [&str; 5] = ["thumb", "index", "middle", "ring", "little"];
@@ -81,6 +81,9 @@ pub struct TrialResult {
     pub sheet_dropped: bool,
     /// The sheet's back edge from the gauge stops when the pedal was pressed, m (None: never).
     pub placement_error: Option<f64>,
+    /// Per pedal (one per bend), how far what meets the gauges (the back edge, then the last
+    /// bend's flange) was from the gauge stops, m.
+    pub placement_errors: Vec<f64>,
     /// How far the sheet's back edge ended from the gauge stops, towards the operator, m (a
     /// part taken back out of the machine; None: the pedal never pressed).
     pub taken_back: Option<f64>,
@@ -158,6 +161,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     for (rig, (pose, _)) in operator.rigs().iter().zip(&initial) {
         sc.add_hand(rig.name, rig.hand.clone(), FingerControl::JointPd, 1.0, 1.0, *pose);
     }
+    let chain = part.multibody(SHEET)?;
     let mut sim = Simulation::new(&sc)?;
     for (rig, (_, q)) in operator.rigs().iter().zip(&initial) {
         sim.place_hand(rig.name, q)?;
@@ -171,6 +175,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         misplaced_bends: 0,
         sheet_dropped: false,
         placement_error: None,
+        placement_errors: Vec::new(),
         taken_back: None,
         smallest_distance: [[(f64::INFINITY, 0.0); 5]; 2],
         flange_on_hands: 0.0,
@@ -199,9 +204,12 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         let t = sim.time();
         let step_start = Instant::now();
         let command = operator.step(t, &cycle, &mut sim)?;
-        if command.run && result.placement_error.is_none() {
-            let (root, _, _) = sim.articulated_state(SHEET)?;
-            result.placement_error = Some((root.translation.y + first.gauge_x).abs());
+        if command.run && cycle.phase == CyclePhase::Ready {
+            // The pedal: where the part meets the gauges (what of it lies low at the back).
+            let (back, _) = sheet_extent(&sim, &chain, |p| p.z < zs + machine.back_gauge.finger_size[2])?;
+            let error = (back + scenario.programme[cycle.bend].gauge_x).abs();
+            result.placement_error.get_or_insert(error);
+            result.placement_errors.push(error);
         }
         let travel_before = cycle.ram.state.position;
         cycle.step(&mut sim, command, &mut report)?;
@@ -214,7 +222,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         if root.translation.z < zs - 0.05 {
             result.sheet_dropped = true;
         }
-        let fold = q.first().copied().unwrap_or(0.0);
+        let fold = q.get(cycle.last_folded_hinge()).copied().unwrap_or(0.0);
         let top = punch_tip_height(machine, cycle.ram.state.position);
         let mut nearest = f64::INFINITY;
         for (h, name) in [RIGHT, LEFT].iter().enumerate() {
@@ -301,8 +309,10 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
     let bends: Vec<_> = result
         .bends
         .iter()
-        .map(|b| {
+        .enumerate()
+        .map(|(k, b)| {
             json!({
+                "placement_error_mm": result.placement_errors.get(k).map(|e| e * 1e3),
                 "programmed_angle_deg": b.programmed_angle.to_degrees(),
                 "reached_angle_deg": finite(b.reached_angle.to_degrees()),
                 "angle_error_deg": finite((b.reached_angle - b.programmed_angle).to_degrees()),

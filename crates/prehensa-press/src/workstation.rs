@@ -71,9 +71,17 @@ pub fn die_profile(die: &Die) -> Vec<[f64; 2]> {
     profile
 }
 
-/// The punch's flanks rise from the tip to this height before its straight sides, m.
+/// The punch's flanks rise from the tip to this height before its straight sides, m: where
+/// they reach the blade's width, or a quarter of its height (at most 40 mm) without one.
 fn punch_flank_height(punch: &Punch) -> f64 {
-    (0.25 * punch.height).min(0.04)
+    match punch.blade_width {
+        Some(width) => {
+            let tip = punch_tip(punch, punch.tip_radius);
+            let last = tip[tip.len() - 1];
+            (last[1] + (0.5 * width - last[0]).max(0.0) / (0.5 * punch.angle).tan()).min(punch.height)
+        }
+        None => (0.25 * punch.height).min(0.04),
+    }
 }
 
 /// The punch tip's arc of radius `radius` about the true tip's centre, from the left flank's
@@ -231,6 +239,34 @@ pub fn segment_pose(
     let (root, q, _) = sim.articulated_state(SHEET)?;
     let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
     Ok(root.compose(&poses[index]))
+}
+
+/// The rearmost and foremost world y of the sheet `chain`'s segment corners that pass `keep`,
+/// m (−∞, +∞ if none does).
+pub fn sheet_extent(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+    keep: impl Fn(&Vector3<f64>) -> bool,
+) -> Result<(f64, f64), prehensa_hand::simulation::SimulationError> {
+    let (root, q, _) = sim.articulated_state(SHEET)?;
+    let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
+    let (mut back, mut front) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (body, pose) in chain.bodies().iter().zip(&poses) {
+        for g in &body.geometries {
+            let Shape::Box { half_extents } = g.shape else { continue };
+            let at = root.compose(pose).compose(&g.pose);
+            for k in 0..8 {
+                let corner = Vector3::new(if k & 1 == 0 { -1.0 } else { 1.0 }, if k & 2 == 0 { -1.0 } else { 1.0 }, if k & 4 == 0 { -1.0 } else { 1.0 })
+                    .component_mul(&half_extents);
+                let p = at.transform_point(&corner);
+                if keep(&p) {
+                    back = back.min(p.y);
+                    front = front.max(p.y);
+                }
+            }
+        }
+    }
+    Ok((back, front))
 }
 
 /// The hinge drive stiffness of a part, N·m/rad: its whole weight on a lever of its depth
