@@ -2,7 +2,7 @@
 //! `prehensa_hand::benchmarks` (`hand-free`, `grasp-rigid`, `grasp-soft`, `two-hands-sheet`,
 //! `sphere-plane`),
 //! `tracking` (palm and fingers following a fast recorded-style motion at 1 ms and 3 ms steps),
-//! `fem`, `collision` and `press-cycle` (a whole bending cycle of the bundled careful scenario:
+//! `fem`, `collision` and `press-cycle` (the whole bundled careful scenario:
 //! the operator's two padded hands, the sheet, the ram and the gauges in one step).
 
 use anyhow::{bail, Result};
@@ -133,7 +133,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     if let Some(t) = &press_cycle {
         println!(
-            "press-cycle (bundled careful scenario, one bend, both padded hands): {:.2} s simulated in {:.2} s, real-time factor {:.2}; step median {:.0} µs, p99 {:.0} µs, largest {:.0} µs; {} unconverged steps",
+            "press-cycle (the bundled careful scenario, three bends, both padded hands): {:.2} s simulated in {:.2} s, real-time factor {:.2}; step median {:.0} µs, p99 {:.0} µs, largest {:.0} µs; {} unconverged steps",
             t.simulated,
             t.wall,
             t.real_time_factor(),
