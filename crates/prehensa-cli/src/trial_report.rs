@@ -95,7 +95,12 @@ pub fn html(scenario: &Scenario, result: &TrialResult, summary: &serde_json::Val
     };
     let panels = [
         Panel { title: "Ram".into(), x_label: "time s".into(), y_label: "travel mm".into(), series: vec![series("travel", &|s| s.ram_travel * 1e3)] },
-        Panel { title: "Sheet".into(), x_label: "time s".into(), y_label: "fold °".into(), series: vec![series("fold", &|s| s.fold.abs().to_degrees())] },
+        Panel {
+            title: "Sheet".into(),
+            x_label: "time s".into(),
+            y_label: "fold °".into(),
+            series: vec![series("fold of the bend being made", &|s| s.fold.abs().to_degrees())],
+        },
         Panel {
             title: "Operator".into(),
             x_label: "time s".into(),

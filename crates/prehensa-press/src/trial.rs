@@ -50,7 +50,7 @@ pub struct Sample {
     /// Ram travel from top dead centre, m, and its speed down, m/s.
     pub ram_travel: f64,
     pub ram_speed: f64,
-    /// The sheet's first fold, rad.
+    /// The fold of the bend being made (the hinge the last bend folded), rad.
     pub fold: f64,
     /// The smallest fingertip distance to the danger zone, m.
     pub fingertip_distance: f64,
