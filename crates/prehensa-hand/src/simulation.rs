@@ -93,11 +93,14 @@ struct DeviceLink {
     saturated: bool,
     /// The coupling at the attachment, before it is carried to the root (memory kept).
     at_attachment: prehensa_sim::step::Actuation,
+    /// `A = Ad(P⁻¹)`: root twists to the attachment's.
+    to_attachment: nalgebra::Matrix6<f64>,
 }
 
 impl DeviceLink {
     fn new(coupling: DeviceCoupling, root_pose: Pose) -> DeviceLink {
         let pose = root_pose.compose(&coupling.attachment);
+        let to_attachment = coupling.attachment.inverse().adjoint();
         DeviceLink {
             coupling,
             pose,
@@ -105,6 +108,7 @@ impl DeviceLink {
             rendered: Vector6::zeros(),
             saturated: false,
             at_attachment: prehensa_sim::step::Actuation::zero(6),
+            to_attachment,
         }
     }
 
@@ -115,7 +119,7 @@ impl DeviceLink {
     /// as `Aᵀ f` and its stiffness and damping as `Aᵀ K A`, `Aᵀ B A` (implicit, as at the root).
     fn couple(&mut self, st: &prehensa_sim::world::ArticulationState, actuation: &mut prehensa_sim::step::Actuation) {
         let attachment = &self.coupling.attachment;
-        let a = attachment.inverse().adjoint();
+        let a = self.to_attachment;
         let root_twist = Vector6::from_fn(|i, _| st.v[i]);
         let twist = a * root_twist;
         let at = st.base_pose.compose(attachment);
@@ -467,26 +471,27 @@ impl Simulation {
         Ok(())
     }
 
+    /// Where `name` is: (a body?, its index), bodies first.
+    fn driven_slot(&self, name: &str) -> Result<(bool, usize), SimulationError> {
+        if let Some(i) = self.bodies.iter().position(|b| b.name == name) {
+            return Ok((true, i));
+        }
+        self.articulated.iter().position(|o| o.name == name).map(|i| (false, i)).ok_or_else(|| self.unknown_driven(name))
+    }
+
     /// The device of the body or articulated object `name`.
     fn device(&self, name: &str) -> Result<&DeviceLink, SimulationError> {
-        let device = if let Some(b) = self.bodies.iter().find(|b| b.name == name) {
-            b.device.as_ref()
-        } else if let Some(o) = self.articulated.iter().find(|o| o.name == name) {
-            o.device.as_ref()
-        } else {
-            return Err(self.unknown_driven(name));
+        let device = match self.driven_slot(name)? {
+            (true, i) => self.bodies[i].device.as_ref(),
+            (false, i) => self.articulated[i].device.as_ref(),
         };
         device.ok_or_else(|| SimulationError::NoDevice(name.into()))
     }
 
     fn device_mut(&mut self, name: &str) -> Result<&mut DeviceLink, SimulationError> {
-        let unknown = self.unknown_driven(name);
-        let device = if let Some(b) = self.bodies.iter_mut().find(|b| b.name == name) {
-            b.device.as_mut()
-        } else if let Some(o) = self.articulated.iter_mut().find(|o| o.name == name) {
-            o.device.as_mut()
-        } else {
-            return Err(unknown);
+        let device = match self.driven_slot(name)? {
+            (true, i) => self.bodies[i].device.as_mut(),
+            (false, i) => self.articulated[i].device.as_mut(),
         };
         device.ok_or_else(|| SimulationError::NoDevice(name.into()))
     }

@@ -165,6 +165,11 @@ impl BendingCycle {
         0.25 * self.machine.die.opening
     }
 
+    /// The sheet's chain, as the workstation built it.
+    pub fn sheet_chain(&self) -> &prehensa_sim::MultiBody {
+        &self.sheet
+    }
+
     /// The hinge the last bend folded (the first before any).
     pub fn last_folded_hinge(&self) -> usize {
         self.records.iter().rev().find_map(|r| r.hinge).unwrap_or(0)

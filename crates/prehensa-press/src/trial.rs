@@ -161,7 +161,6 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     for (rig, (pose, _)) in operator.rigs().iter().zip(&initial) {
         sc.add_hand(rig.name, rig.hand.clone(), FingerControl::JointPd, 1.0, 1.0, *pose);
     }
-    let chain = part.multibody(SHEET)?;
     let mut sim = Simulation::new(&sc)?;
     for (rig, (_, q)) in operator.rigs().iter().zip(&initial) {
         sim.place_hand(rig.name, q)?;
@@ -206,7 +205,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         let command = operator.step(t, &cycle, &mut sim)?;
         if command.run && cycle.phase == CyclePhase::Ready {
             // The pedal: where the part meets the gauges (what of it lies low at the back).
-            let (back, _) = sheet_extent(&sim, &chain, |p| p.z < zs + machine.back_gauge.finger_size[2])?;
+            let (back, _) = sheet_extent(&sim, cycle.sheet_chain(), |p| p.z < zs + machine.back_gauge.finger_size[2])?;
             let error = (back + scenario.programme[cycle.bend].gauge_x).abs();
             result.placement_error.get_or_insert(error);
             result.placement_errors.push(error);
