@@ -69,6 +69,9 @@ pub fn run(args: RunArgs) -> Result<()> {
     for (i, b) in result.bends.iter().enumerate() {
         println!("  bend {}: {b}", i + 1);
     }
+    for e in &result.events {
+        println!("  {e}");
+    }
     println!(
         "  sheet dropped: {}; smallest fingertip distance to the danger zone {:.1} mm; real-time factor {:.2} (median step {:.0} µs)",
         if result.sheet_dropped { "yes" } else { "no" },

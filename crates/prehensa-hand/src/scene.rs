@@ -38,7 +38,17 @@ pub struct SceneHand {
     /// Whether the hand's rigid shapes of non-adjacent bones collide with each other (the
     /// fingers of a hand without pads; with pads, their pad–pad contact covers it).
     pub self_collision: bool,
+    /// The largest normal force one contact on the hand carries, N: above it the tissue and bone
+    /// give way (a finger crushed under a press) instead of the solve's impulses growing without
+    /// bound. [`HAND_CONTACT_FORCE_LIMIT`] by default.
+    pub contact_force_limit: f64,
 }
+
+/// A hand contact's force limit, N: the largest pinch force a phalanx withstood before it broke in
+/// Kent, Stacey & Parenteau's cadaver tests (index middle phalanx, 1 155 N; "Dynamic pinch
+/// tolerance of the phalanges and interphalangeal joints", Traffic Injury Prevention 9, 2008),
+/// rounded up. Grasps and pushes stay two orders of magnitude below it.
+pub const HAND_CONTACT_FORCE_LIMIT: f64 = 1200.0;
 
 /// A rigid body's shape and size.
 #[derive(Clone, Debug, PartialEq)]
@@ -211,7 +221,17 @@ impl Scene {
 
     /// Adds a hand with its pads.
     pub fn add_hand(&mut self, name: &str, hand: Hand, control: FingerControl, gain_scale: f64, damping_scale: f64, palm_pose: Pose) {
-        self.hands.push(SceneHand { name: name.into(), hand, control, gain_scale, damping_scale, palm_pose, pads: true, self_collision: false });
+        self.hands.push(SceneHand {
+            name: name.into(),
+            hand,
+            control,
+            gain_scale,
+            damping_scale,
+            palm_pose,
+            pads: true,
+            self_collision: false,
+            contact_force_limit: HAND_CONTACT_FORCE_LIMIT,
+        });
     }
 
     /// Adds a fixed shape.

@@ -285,6 +285,7 @@ impl Simulation {
         let cache = default_cache_dir();
         for (h, sh) in scene.hands.iter().zip(&hands) {
             model.set_self_collision(sh.articulation, h.self_collision)?;
+            model.set_contact_force_limit(sh.articulation, h.contact_force_limit)?;
             if !h.pads {
                 continue;
             }

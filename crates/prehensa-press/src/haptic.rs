@@ -20,6 +20,7 @@ use nalgebra::{Vector3, Vector6};
 use prehensa_hand::scene::DeviceCoupling;
 use prehensa_hand::simulation::{Simulation, SimulationError};
 use prehensa_sim::coupling::SpatialSpring;
+use prehensa_sim::step::StepReport;
 use prehensa_sim::Pose;
 
 use crate::cycle::{BendingCycle, CyclePhase, OperatorCommand};
@@ -246,7 +247,7 @@ impl Operator for HapticOperator {
         Pose::from_translation(Vector3::new(0.0, self.gauge_back + BRING_FROM, self.shoulder + CARRY_HEIGHT + 0.5 * self.thickness))
     }
 
-    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
+    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation, _last: &StepReport) -> Result<OperatorCommand, SimulationError> {
         let elapsed = t - self.stage_start;
         let h = sim.model().options.timestep;
         let mut command = OperatorCommand::default();

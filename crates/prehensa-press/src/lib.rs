@@ -3,6 +3,8 @@
 
 pub mod axis;
 pub mod bending;
+pub mod body_parts;
+pub mod crush;
 pub mod cycle;
 pub mod gauge;
 pub mod haptic;
@@ -12,6 +14,7 @@ pub mod operator;
 pub mod ram;
 pub mod scenario;
 pub mod sheet;
+pub mod sides;
 pub mod standards;
 pub mod trial;
 pub mod workstation;

@@ -28,11 +28,13 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use prehensa_hand::anatomy::{dof_index, Finger};
 use prehensa_hand::simulation::{Simulation, SimulationError};
 use prehensa_hand::Hand;
+use prehensa_sim::step::StepReport;
 use prehensa_sim::Pose;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::cycle::{BendingCycle, CyclePhase, OperatorCommand};
+use crate::ram::RamPhase;
 
 /// How the operator behaves.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,6 +47,9 @@ pub struct OperatorParams {
     pub carefulness: f64,
     /// Seeds the grip and timing variations.
     pub seed: u64,
+    /// A careless operator's hand on top of the sheet leaves when the punch tip comes this close
+    /// to the sheet, m (0: it stays until the ram stops or touches it).
+    pub leave_punch_at: f64,
 }
 
 /// The name of each hand in the scene.
@@ -65,11 +70,13 @@ const OVERSHOOT: f64 = 0.002;
 const TAKE_UP: f64 = 0.004;
 const CARRY_HEIGHT: f64 = 0.012;
 const SINK: f64 = 0.006;
-/// A careless operator's hand on top of the sheet leaves when the punch tip comes this close to
-/// the sheet, m (a finger is thicker than the 6 mm of the speed-change point).
-const ON_TOP_UNTIL: f64 = 0.05;
+/// A careless operator's hand on top of the sheet leaves by default when the punch tip comes
+/// this close to the sheet, m (a finger is thicker than the 6 mm of the speed-change point).
+pub const LEAVE_PUNCH_AT: f64 = 0.05;
 /// Each leg of the hand's way round the sheet's front edge, s at speed 1.
 const LEG: f64 = 0.2;
+/// The legs of that way.
+const ON_TOP_LEGS: usize = 5;
 /// Each leg of the hands' way round to the part's front edge after a bend, and the push, s at
 /// speed 1.
 const REGRASP_LEG: f64 = 0.4;
@@ -111,8 +118,9 @@ pub trait Operator {
     fn initial(&self) -> [(Pose, Vec<f64>); 2];
     /// The sheet's starting pose (its frame: back edge, mid-plane).
     fn sheet_start(&self) -> Pose;
-    /// The targets for the coming step and the commands to the machine.
-    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError>;
+    /// The targets for the coming step and the commands to the machine, knowing the last step's
+    /// contacts (what the hands feel).
+    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation, last: &StepReport) -> Result<OperatorCommand, SimulationError>;
     /// What it is doing, for progress lines.
     fn stage_name(&self) -> &'static str;
     /// Whether the hands carry the sheet's weight now.
@@ -124,6 +132,13 @@ pub trait Operator {
     fn handle_stretch(&self, _sim: &Simulation) -> Result<Option<f64>, SimulationError> {
         Ok(None)
     }
+}
+
+/// Whether the last step had `a` and `b` (articulations by name) pressing on each other.
+pub fn touching(sim: &Simulation, last: &StepReport, a: &str, b: &str) -> bool {
+    let model = sim.model();
+    let (Some(a), Some(b)) = (model.articulation(a), model.articulation(b)) else { return false };
+    last.contacts.iter().any(|c| c.force > 0.0 && ((c.a.0 == a && c.b.0 == b) || (c.a.0 == b && c.b.0 == a)))
 }
 
 /// Interpolates two poses (translation linearly, rotation along the shortest arc).
@@ -157,6 +172,12 @@ pub struct HandRig {
     /// Palm-up support posture: fingers straight (the palm and fingers carry; flexed fingers
     /// yield under a sheet's weight), the thumb as extended as it goes.
     pub support: Vec<f64>,
+    /// Pressing a sheet flat with the fingers: palm down, pitched `PRESS_PITCH` fingertips down
+    /// so that the straight fingers' pulps, not the thumb (palmar of the palm), lie on it. The
+    /// lowest pad point's height below the palm origin and the middle fingertip's offset along
+    /// −y (towards the machine), m.
+    pressing_depth: f64,
+    pressing_reach: f64,
     /// The pulps' highest point above the palm, palm up, m (support posture).
     pulp_above_palm: f64,
     /// The fingertips' reach from the palm origin along the fingers (palm x), m.
@@ -174,6 +195,15 @@ pub struct HandRig {
 /// Fingers along −y (towards the machine), palm up.
 fn palm_up() -> Matrix3<f64> {
     Matrix3::new(0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0)
+}
+
+/// How far a hand pressing a sheet with its fingers is pitched fingertips down, rad: enough for
+/// the straight fingers' pulps to lie lower than the thumb, which stands palmar of the palm.
+const PRESS_PITCH: f64 = 0.6;
+
+/// Palm down, fingers along −y pitched `PRESS_PITCH` down.
+fn pressing_rotation() -> Matrix3<f64> {
+    prehensa_sim::se3::rotation_about_axis(&Vector3::x(), PRESS_PITCH) * prehensa_sim::se3::rotation_about_axis(&Vector3::y(), std::f64::consts::PI) * palm_up()
 }
 
 impl HandRig {
@@ -201,6 +231,15 @@ impl HandRig {
         let pulp_above_palm = -lowest_pad(&support, false)?;
         let palm_down_depth = -lowest_pad(&support, true)?;
         let reach = hand.fingertip_positions(&support)?.iter().map(|p| p[0]).fold(0.0, f64::max);
+        let pitched = pressing_rotation();
+        let links = hand.forward_kinematics(&support)?;
+        let mut pressing_depth: f64 = 0.0;
+        for pad in hand.pads().map_err(|e| RigError::Pads(e.to_string()))? {
+            if let Some((_, pose)) = links.iter().find(|(n, _)| *n == pad.link) {
+                pressing_depth = pad.mesh.nodes().iter().map(|p| -(pitched * pose.transform_point(p))[2]).fold(pressing_depth, f64::max);
+            }
+        }
+        let pressing_reach = -(pitched * hand.fingertip_positions(&support)?[Finger::Middle.index()])[1];
         // The palm's pads (on the palm link, in its frame).
         let (mut depth, mut along): (f64, (f64, f64)) = (0.0, (f64::INFINITY, f64::NEG_INFINITY));
         for pad in hand.pads().map_err(|e| RigError::Pads(e.to_string()))?.into_iter().filter(|p| p.link == "palm") {
@@ -213,7 +252,7 @@ impl HandRig {
             return Err(RigError::Pads("no pad on the palm".into()));
         }
         let (palm_pad_depth, palm_pad_middle) = (depth, 0.5 * (along.0 + along.1));
-        Ok(Self { name, hand, support, pulp_above_palm, reach, palm_down_depth, palm_pad_depth, palm_pad_middle, x })
+        Ok(Self { name, hand, support, pressing_depth, pressing_reach, pulp_above_palm, reach, palm_down_depth, palm_pad_depth, palm_pad_middle, x })
     }
 
     /// The fingertips' reach from the palm origin along the fingers, m.
@@ -245,6 +284,12 @@ impl HandRig {
         let rotation = Matrix3::from_columns(&[x, y, z]);
         // The hand's middle over the point (the palm origin half its reach behind it).
         Pose::new(rotation, point + z * (self.palm_down_depth - press) - x * (0.5 * self.reach) + Vector3::new(self.x - point.x, 0.0, 0.0))
+    }
+
+    /// The palm pose, pressing a sheet with the fingers, that puts the middle fingertip at
+    /// `tip_y` and the lowest pad at height `z`.
+    fn pressing_on(&self, tip_y: f64, z: f64) -> Pose {
+        Pose::new(pressing_rotation(), Vector3::new(self.x, tip_y + self.pressing_reach, z + self.pressing_depth))
     }
 
     /// The palm pose, palm turned down by `turn` (0–1, a half turn about the fingers' line),
@@ -283,6 +328,8 @@ pub struct ScriptedOperator {
     front_edge: f64,
     /// When the careless operator's hand on top started leaving, s.
     on_top_left: Option<f64>,
+    /// Where the hand on top held the sheet at the pedal.
+    on_top_pose: Pose,
     /// Where the hands rest while the operator presses the pedal (under the sheet for the first
     /// bend, on its front edge for the later ones).
     resting: [Pose; 2],
@@ -330,6 +377,7 @@ impl ScriptedOperator {
             withdraw_from,
             front_edge: gauge_back + depth,
             on_top_left: None,
+            on_top_pose: Pose::identity(),
             resting: [Pose::identity(); 2],
             push: (0.0, 0.0),
         }
@@ -345,7 +393,7 @@ impl ScriptedOperator {
     }
 
     /// The operator's targets for the coming step and its commands to the machine.
-    fn script(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
+    fn script(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation, last: &StepReport) -> Result<OperatorCommand, SimulationError> {
         let elapsed = t - self.stage_start;
         let careful = self.params.carefulness >= 0.5;
         let carry_z = self.shoulder + CARRY_HEIGHT - 2e-4;
@@ -382,11 +430,20 @@ impl ScriptedOperator {
                 }
             }
             Stage::Pedal => {
-                poses = self.resting;
-                command.run = elapsed >= self.params.reaction_time * self.timing;
+                let mut held = self.resting;
+                // A careless operator first puts the other hand on top of the sheet, its
+                // fingertips under the punch, holding it flat; then the pedal.
+                let mut wait = self.params.reaction_time * self.timing;
+                if !careful {
+                    held[1] = self.on_top(&self.rigs[1], elapsed, laid_z);
+                    wait += ON_TOP_LEGS as f64 * self.duration(LEG);
+                }
+                poses = held;
+                command.run = elapsed >= wait;
                 if command.run {
                     self.advance(Stage::Stroke, t);
                     self.on_top_left = None;
+                    self.on_top_pose = poses[1];
                     self.front_edge = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?.1;
                     if !careful {
                         // Hold on to the front flange: the grip relative to it, followed from now on.
@@ -405,10 +462,22 @@ impl ScriptedOperator {
                         // The other hand goes round the front edge and holds the sheet flat on
                         // top with its fingertips under the punch, until the punch is close.
                         let gap = crate::workstation::punch_tip_height(&cycle.machine, cycle.ram.state.position) - (self.shoulder + self.thickness);
-                        if gap < ON_TOP_UNTIL && self.on_top_left.is_none() {
-                            self.on_top_left = Some(t);
+                        // It leaves when the punch comes close (foreseen: at once), or a reaction
+                        // time after the ram stops (a protective device's trip) or the punch
+                        // touches it.
+                        let stopped = matches!(cycle.ram.phase, RamPhase::Stopping | RamPhase::Stopped);
+                        let touched = touching(sim, last, self.rigs[1].name, crate::workstation::RAM);
+                        if self.on_top_left.is_none() {
+                            if gap < self.params.leave_punch_at {
+                                self.on_top_left = Some(t);
+                            } else if stopped || touched {
+                                self.on_top_left = Some(t + self.params.reaction_time * self.timing);
+                            }
                         }
-                        both[1] = self.on_top(&self.rigs[1], elapsed, self.on_top_left.map(|t0| t - t0), laid_z);
+                        both[1] = match self.on_top_left {
+                            Some(t0) => self.leave_punch(&self.rigs[1], t - t0),
+                            None => self.on_top_pose,
+                        };
                         poses = both;
                     }
                     None => {
@@ -491,11 +560,11 @@ impl ScriptedOperator {
         Ok(command)
     }
 
-    /// The careless operator's other hand during the stroke, `elapsed` after the pedal: from
-    /// where it rested at the pedal (under the sheet, or on its front edge) down, out past the
+    /// The careless operator's other hand before the pedal, `elapsed` after the sheet was laid
+    /// down: from where it rested (under the sheet, or on its front edge) down, out past the
     /// front edge, up while turning palm down, back over the sheet to the punch line, down onto
-    /// it; `leaving` s after the punch came close, up and out.
-    fn on_top(&self, rig: &HandRig, elapsed: f64, leaving: Option<f64>, laid_z: f64) -> Pose {
+    /// it.
+    fn on_top(&self, rig: &HandRig, elapsed: f64, laid_z: f64) -> Pose {
         let top = self.shoulder + self.thickness;
         let out = self.front_edge + 0.03;
         let under_tip = -0.002;
@@ -505,23 +574,28 @@ impl ScriptedOperator {
             Pose::new(start.rotation, start.translation - Vector3::new(0.0, 0.0, 0.03)),
             rig.turned(out, laid_z - 0.03, 0.0),
             rig.turned(out, top + 0.06, 1.0),
-            rig.turned(under_tip, top + 0.02, 1.0),
-            rig.turned(under_tip, top + 5e-4, 1.0),
+            rig.pressing_on(under_tip, top + 0.02),
+            rig.pressing_on(under_tip, top + 5e-4),
         ];
         let leg = self.duration(LEG);
-        match leaving {
-            Some(left) => {
-                // Up first, then out past the front edge and high, clear of the flange's sweep.
-                let up = minimum_jerk(2.0 * left / self.duration(WITHDRAW));
-                let away = minimum_jerk(left / self.duration(WITHDRAW));
-                rig.turned(under_tip + away * (self.front_edge + 0.15 - under_tip), top + 5e-4 + 0.05 * up + 0.2 * away, 1.0)
-            }
-            None => {
-                let k = ((elapsed / leg).floor() as usize).min(ways.len() - 2);
-                let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
-                blend(&ways[k], &ways[k + 1], s)
-            }
-        }
+        let k = ((elapsed / leg).floor() as usize).min(ways.len() - 2);
+        let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
+        blend(&ways[k], &ways[k + 1], s)
+    }
+
+    /// The hand on top, `left` s after it started leaving (held while negative): out from under the punch along the
+    /// sheet first (rising would meet the descending punch), then past the front edge and high,
+    /// clear of the flange's sweep.
+    fn leave_punch(&self, rig: &HandRig, left: f64) -> Pose {
+        let from = self.on_top_pose;
+        let top = self.shoulder + self.thickness;
+        let out = minimum_jerk(left / self.duration(WITHDRAW));
+        let up = minimum_jerk(left / self.duration(WITHDRAW) - 0.3);
+        let mut to = rig.pressing_on(self.front_edge + 0.15, top + 0.2);
+        to.translation.z = from.translation.z + up * (to.translation.z - from.translation.z);
+        to.translation.y = from.translation.y + out * (to.translation.y - from.translation.y);
+        to.translation.x = from.translation.x;
+        to
     }
 
     /// The world pose of the sheet's front segment (the one the hands hold).
@@ -556,8 +630,8 @@ impl Operator for ScriptedOperator {
         Pose::from_translation(Vector3::new(0.0, self.start_back, self.shoulder + CARRY_HEIGHT + 0.5 * self.thickness))
     }
 
-    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation) -> Result<OperatorCommand, SimulationError> {
-        self.script(t, cycle, sim)
+    fn step(&mut self, t: f64, cycle: &BendingCycle, sim: &mut Simulation, last: &StepReport) -> Result<OperatorCommand, SimulationError> {
+        self.script(t, cycle, sim, last)
     }
 
     fn carrying(&self) -> bool {

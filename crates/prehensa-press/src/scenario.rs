@@ -23,7 +23,7 @@ const TOP_KEYS: [&str; 11] = ["name", "description", "machine", "duration_s", "s
 const LAYOUT_KEYS: [&str; 3] = ["gauge_fingers_mm", "supports_mm", "punch_blade_width_mm"];
 const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
 const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
-const OPERATOR_KEYS: [&str; 6] = ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm"];
+const OPERATOR_KEYS: [&str; 7] = ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm", "leaves_punch_at_mm"];
 const HAND_KEYS: [&str; 2] = ["sex", "percentile"];
 const HAPTIC_KEYS: [&str; 4] = ["device", "max_force_n", "max_moment_nm", "bandwidth_hz"];
 
@@ -272,10 +272,15 @@ fn read_operator(r: &mut Reader, root: &Table, seed: u64) -> Option<OperatorChoi
     } else {
         Some(0.42)
     };
+    let leave = if t.contains_key("leaves_punch_at_mm") {
+        r.number_in(t, "operator", "leaves_punch_at_mm", 0.0, 500.0, "a punch-to-sheet distance in mm").map(|x| x * 1e-3)
+    } else {
+        Some(crate::operator::LEAVE_PUNCH_AT)
+    };
     Some(OperatorChoice {
         right: right?,
         left: left?,
-        params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed },
+        params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed, leave_punch_at: leave? },
         hands_apart: apart?,
     })
 }

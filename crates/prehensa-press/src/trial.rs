@@ -12,11 +12,14 @@ use prehensa_hand::Side;
 use prehensa_sim::stats::{median, percentile};
 use prehensa_sim::step::StepReport;
 
+use crate::body_parts::{HandParts, PartId};
+use crate::crush::{CrushEvent, CrushMonitor, Gap};
 use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
 use crate::haptic::HapticOperator;
 use crate::operator::{danger_distance, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
 use crate::ram::RamPhase;
 use crate::scenario::Scenario;
+use crate::sides::Sides;
 use crate::workstation::{punch_half_width, punch_tip_height, scene, sheet_extent, shoulder_height, WorkstationError, SHEET};
 
 /// The fingers, in the order of `fingertip_positions`.
@@ -104,6 +107,11 @@ pub struct TrialResult {
     pub unconverged_steps: usize,
     /// The force-feedback arm, if the scenario has one.
     pub device: Option<DeviceRecord>,
+    /// The hazardous events and injuries, in order of onset.
+    pub events: Vec<CrushEvent>,
+    /// Per hand part, its name and the narrowest gap it was caught in, m (parts never caught
+    /// left out).
+    pub narrowest_gaps: Vec<(PartId, Gap, f64)>,
     pub timeline: Vec<Sample>,
 }
 
@@ -186,8 +194,13 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         wall: 0.0,
         unconverged_steps: 0,
         device: scenario.haptic.map(|_| DeviceRecord::default()),
+        events: Vec::new(),
+        narrowest_gaps: Vec::new(),
         timeline: Vec::new(),
     };
+    let mut parts = HandParts::new(&sim, &[RIGHT, LEFT])?;
+    let mut sides = Sides::new(&sim)?;
+    let mut crush = CrushMonitor::new(&parts);
     let half_width = punch_half_width(&machine.punch);
     let half_length = 0.5 * machine.frame.working_length;
     let sample_every = ((1.0 / SAMPLES_PER_SECOND) / scenario.timestep).round().max(1.0) as usize;
@@ -202,7 +215,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     for k in 0..steps {
         let t = sim.time();
         let step_start = Instant::now();
-        let command = operator.step(t, &cycle, &mut sim)?;
+        let command = operator.step(t, &cycle, &mut sim, &report)?;
         if command.run && cycle.phase == CyclePhase::Ready {
             // The pedal: where the part meets the gauges (what of it lies low at the back).
             let (back, _) = sheet_extent(&sim, cycle.sheet_chain(), |p| p.z < zs + machine.back_gauge.finger_size[2])?;
@@ -212,6 +225,9 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         }
         let travel_before = cycle.ram.state.position;
         cycle.step(&mut sim, command, &mut report)?;
+        parts.update(&sim)?;
+        sides.update(&sim, scenario.timestep);
+        crush.step(sim.time(), &parts, &sides, &report, cycle.ram.state.position, Vec::new);
         step_times.push(step_start.elapsed().as_secs_f64());
         if !report.solver.converged {
             result.unconverged_steps += 1;
@@ -294,6 +310,12 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     result.wall = start.elapsed().as_secs_f64();
     result.simulated = sim.time();
     result.bends = cycle.records.clone();
+    for (i, part) in parts.parts().iter().enumerate() {
+        if let Some((g, width)) = crush.narrowest[i].iter().enumerate().filter(|(_, w)| w.is_finite()).min_by(|a, b| a.1.total_cmp(b.1)) {
+            result.narrowest_gaps.push((part.id, Gap::ALL[g], *width));
+        }
+    }
+    result.events = crush.finish();
     result.misplaced_bends = cycle.misplaced_bends;
     result.step_median = median(&mut step_times.clone());
     result.step_p99 = percentile(&mut step_times.clone(), 0.99);

@@ -193,6 +193,10 @@ pub struct Model {
     /// Per articulation, the body pairs whose rigid shapes are tested against each other (empty:
     /// no self-collision, the default); see [`Model::set_self_collision`].
     pub self_pairs: Vec<std::collections::BTreeSet<(usize, usize)>>,
+    /// Per articulation, the largest normal force one of its contacts can carry, N (infinite,
+    /// the default: rigid). Above it the body gives way (a finger crushed, a part breaking): the
+    /// contact carries its limit and lets the bodies close; see [`Model::set_contact_force_limit`].
+    pub contact_force_limits: Vec<f64>,
     /// Every rigid geometry of the articulations, in order (bodies in order, then their
     /// geometries), with its parry shape built once here and placed by pose each step.
     pub(crate) geometries: Vec<GeometrySlot>,
@@ -228,6 +232,22 @@ impl Model {
         } else {
             Default::default()
         };
+        Ok(())
+    }
+
+    /// Sets the largest normal force one contact on `articulation` carries, N (positive; infinite
+    /// for rigid). A body squeezed between two driven bodies — a finger under a press's ram —
+    /// has no force that keeps it out of both: with a limit, its contacts carry that force and
+    /// the bodies close through it, where without one the solve's impulses grow without bound.
+    pub fn set_contact_force_limit(&mut self, articulation: usize, newtons: f64) -> Result<(), ModelError> {
+        if !(newtons > 0.0) {
+            return Err(ModelError::Contact(format!("contact force limit: expected a positive force in N, got {newtons}")));
+        }
+        let limit = self
+            .contact_force_limits
+            .get_mut(articulation)
+            .ok_or_else(|| ModelError::Contact(format!("contact force limit: articulation {articulation} does not exist")))?;
+        *limit = newtons;
         Ok(())
     }
 
@@ -270,7 +290,8 @@ impl Model {
                 }
             }
         }
-        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard(), self_pairs, geometries })
+        let contact_force_limits = vec![f64::INFINITY; articulations.len()];
+        Ok(Model { articulations, options, pads: Vec::new(), friction: FrictionTable::standard(), self_pairs, contact_force_limits, geometries })
     }
 
     /// Adds a pad, checking it against the articulations.

@@ -50,6 +50,8 @@ pub(crate) struct ContactBlock {
     pub pad_self: Matrix3<f64>,
     /// Friction of the material pair.
     pub friction: FrictionCoefficients,
+    /// The largest normal impulse the contact carries, N·s (the sides' force limits × h).
+    pub max_impulse: f64,
 }
 
 impl ContactBlock {
@@ -282,6 +284,7 @@ pub(crate) fn stage(model: &Model, state: &mut State) {
         }
         w += pad_self;
         block.bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
+        block.max_impulse = model.contact_force_limits[c.a.0].min(model.contact_force_limits[c.b.0]) * h;
         // Stick–slip (annex A.2): a contact at rest at the start of the step obeys Coulomb with
         // the static coefficient for the whole step, a sliding one with the dynamic coefficient.
         // One coefficient per contact and step keeps the step's problem a single Coulomb law

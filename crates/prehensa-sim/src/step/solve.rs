@@ -135,7 +135,11 @@ pub(crate) fn sweep_once(
         let local = blocks[i].w + Matrix3::identity() * rho;
         let mut q = u - local * impulse[i];
         q[0] -= blocks[i].bound;
-        let (p, st) = solve_local(&local, &q, blocks[i].friction, &impulse[i]);
+        let (mut p, st) = solve_local(&local, &q, blocks[i].friction, &impulse[i]);
+        if p[0] > blocks[i].max_impulse {
+            // The side gives way: the whole impulse scaled onto the limit stays in the cone.
+            p *= blocks[i].max_impulse / p[0];
+        }
         let delta = p - impulse[i];
         if delta != Vector3::zeros() {
             apply(blocks, i, &delta, systems);
@@ -152,6 +156,10 @@ pub(crate) fn sweep_once(
 pub(crate) fn measure(blocks: &[ContactBlock], impulse: &[Vector3<f64>], status: &[ContactStatus], rows: &[Row], systems: &[VelocitySystem]) -> f64 {
     let mut worst: f64 = 0.0;
     for (i, b) in blocks.iter().enumerate() {
+        if impulse[i][0] >= b.max_impulse {
+            // Yielding at its limit: the law there is the limit itself.
+            continue;
+        }
         let mut u = contact_velocity(b, &impulse[i], systems);
         u[0] -= b.bound;
         let mu = if status[i] == ContactStatus::Slip { b.friction.dynamic_mu } else { b.friction.static_mu };
