@@ -69,6 +69,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     for (i, b) in result.bends.iter().enumerate() {
         println!("  bend {}: {b}", i + 1);
     }
+    for c in &result.device_checks {
+        println!("  device check {}: {} — {}", c.device, if c.passed { "pass" } else { "FAIL" }, c.detail);
+    }
+    for trip in &result.trips {
+        println!("  {trip}");
+    }
     for e in &result.events {
         println!("  {e}");
     }

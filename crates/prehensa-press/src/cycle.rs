@@ -16,6 +16,7 @@ use prehensa_sim::kinematics::forward_kinematics;
 use prehensa_sim::step::StepReport;
 use prehensa_sim::Pose;
 
+use crate::devices::SafetyOutput;
 use crate::gauge::{GaugeController, GaugeRangeError};
 use crate::machine::Machine;
 use crate::ram::{RamCommand, RamController, RamPhase, Stroke};
@@ -197,9 +198,10 @@ impl BendingCycle {
             .min_by(|a, b| a.1.total_cmp(&b.1)))
     }
 
-    /// One step of `sim` with the operator's `command`: the gauges, the ram, the fold, then the
-    /// physics; returns the step's report into `report`.
-    pub fn step(&mut self, sim: &mut Simulation, command: OperatorCommand, report: &mut StepReport) -> Result<(), CycleError> {
+    /// One step of `sim` with the operator's `command` and the protective devices' `safety`
+    /// output: the gauges, the ram, the fold, then the physics; returns the step's report into
+    /// `report`.
+    pub fn step(&mut self, sim: &mut Simulation, command: OperatorCommand, safety: SafetyOutput, report: &mut StepReport) -> Result<(), CycleError> {
         let h = sim.model().options.timestep;
         let time = sim.time();
         // The gauges move to the current bend's position.
@@ -217,7 +219,7 @@ impl BendingCycle {
             self.phase = CyclePhase::Ready;
         }
         // The ram: armed when ready, started by the pedal.
-        if self.phase == CyclePhase::Ready && command.run && !command.emergency {
+        if self.phase == CyclePhase::Ready && command.run && !command.emergency && !safety.hold {
             let bend = &self.programme[self.bend];
             self.ram.arm(Stroke::for_bend(&self.machine, self.part.thickness, bend.angle)?);
             self.phase = CyclePhase::Stroke;
@@ -230,8 +232,8 @@ impl BendingCycle {
         // command inputs as the operator's.
         let descending = matches!(self.ram.phase, RamPhase::FastApproach | RamPhase::SlowClosing | RamPhase::Bending);
         let ram_command = RamCommand {
-            run: command.run && !self.misplaced,
-            stop: command.emergency || (self.misplaced && descending),
+            run: command.run && !self.misplaced && !safety.hold,
+            stop: command.emergency || safety.stop || (self.misplaced && descending),
             reset: command.reset || (self.misplaced && self.ram.phase == RamPhase::Stopped),
         };
         self.ram.step(&self.machine.ram, ram_command, h);

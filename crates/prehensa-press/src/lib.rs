@@ -6,6 +6,8 @@ pub mod bending;
 pub mod body_parts;
 pub mod crush;
 pub mod cycle;
+pub mod device_file;
+pub mod devices;
 pub mod gauge;
 pub mod haptic;
 pub mod machine;

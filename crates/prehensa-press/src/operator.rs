@@ -50,6 +50,10 @@ pub struct OperatorParams {
     /// A careless operator's hand on top of the sheet leaves when the punch tip comes this close
     /// to the sheet, m (0: it stays until the ram stops or touches it).
     pub leave_punch_at: f64,
+    /// When a careless operator's other hand sets off round the sheet to hold it under the
+    /// punch: `None` before the pedal (it is there when the ram starts), or this long after it,
+    /// s (it reaches in while the ram closes).
+    pub reach_after_pedal: Option<f64>,
 }
 
 /// The name of each hand in the scene.
@@ -434,7 +438,7 @@ impl ScriptedOperator {
                 // A careless operator first puts the other hand on top of the sheet, its
                 // fingertips under the punch, holding it flat; then the pedal.
                 let mut wait = self.params.reaction_time * self.timing;
-                if !careful {
+                if !careful && self.params.reach_after_pedal.is_none() {
                     held[1] = self.on_top(&self.rigs[1], elapsed, laid_z);
                     wait += ON_TOP_LEGS as f64 * self.duration(LEG);
                 }
@@ -474,9 +478,14 @@ impl ScriptedOperator {
                                 self.on_top_left = Some(t + self.params.reaction_time * self.timing);
                             }
                         }
-                        both[1] = match self.on_top_left {
-                            Some(t0) => self.leave_punch(&self.rigs[1], t - t0),
-                            None => self.on_top_pose,
+                        both[1] = match (self.on_top_left, self.params.reach_after_pedal) {
+                            (Some(t0), _) => self.leave_punch(&self.rigs[1], t - t0),
+                            (None, None) => self.on_top_pose,
+                            (None, Some(delay)) => {
+                                let pose = self.on_top(&self.rigs[1], elapsed - delay, laid_z);
+                                self.on_top_pose = pose;
+                                pose
+                            }
                         };
                         poses = both;
                     }
@@ -554,6 +563,12 @@ impl ScriptedOperator {
         if !matches!(self.stage, Stage::Withdraw | Stage::Regrasp | Stage::Done) {
             self.withdraw_from = poses;
         }
+        // After a protective device's stop (latched), the operator resets the machine once the
+        // hands are out: the ram goes back up and the pedal makes the stroke again.
+        let hands_out = careful || self.on_top_left.is_some_and(|t0| t - t0 >= self.duration(WITHDRAW));
+        if cycle.ram.faulted && cycle.ram.phase == RamPhase::Stopped && hands_out {
+            command.reset = true;
+        }
         for (rig, pose) in self.rigs.iter().zip(poses) {
             sim.set_hand_target(rig.name, Some(pose), None, Some(&rig.support), None)?;
         }
@@ -565,6 +580,7 @@ impl ScriptedOperator {
     /// front edge, up while turning palm down, back over the sheet to the punch line, down onto
     /// it.
     fn on_top(&self, rig: &HandRig, elapsed: f64, laid_z: f64) -> Pose {
+        let elapsed = elapsed.max(0.0);
         let top = self.shoulder + self.thickness;
         let out = self.front_edge + 0.03;
         let under_tip = -0.002;

@@ -3,6 +3,8 @@
 //! duration and the seed. TOML, format in docs/scenarios.md; every problem reported at once
 //! with the file and field.
 
+use crate::device_file::read_devices;
+use crate::devices::{Device, DeviceKind};
 use std::path::{Path, PathBuf};
 
 use prehensa_hand::{Hand, Sex, Side};
@@ -19,11 +21,13 @@ use crate::sheet::Part;
 /// What these files are called in messages.
 const WHAT: &str = "scenario";
 
-const TOP_KEYS: [&str; 11] = ["name", "description", "machine", "duration_s", "seed", "timestep_ms", "layout", "part", "programme", "operator", "haptic"];
+const TOP_KEYS: [&str; 12] =
+    ["name", "description", "machine", "duration_s", "seed", "timestep_ms", "layout", "part", "programme", "operator", "haptic", "devices"];
 const LAYOUT_KEYS: [&str; 3] = ["gauge_fingers_mm", "supports_mm", "punch_blade_width_mm"];
 const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
 const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
-const OPERATOR_KEYS: [&str; 7] = ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm", "leaves_punch_at_mm"];
+const OPERATOR_KEYS: [&str; 8] =
+    ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm", "leaves_punch_at_mm", "reaches_in_after_pedal_s"];
 const HAND_KEYS: [&str; 2] = ["sex", "percentile"];
 const HAPTIC_KEYS: [&str; 4] = ["device", "max_force_n", "max_moment_nm", "bandwidth_hz"];
 
@@ -58,6 +62,9 @@ pub struct Scenario {
     pub operator: OperatorChoice,
     /// A force-feedback arm holding the sheet (the thesis's third application), if any.
     pub haptic: Option<HapticDevice>,
+    /// The protective devices (the machine's speed-change point raised to the highest mute
+    /// point among them: below a device's mute point the tools close only at safe speed).
+    pub devices: Vec<Device>,
     /// Simulated time, s.
     pub duration: f64,
     pub seed: u64,
@@ -241,6 +248,17 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
     }
     let operator = read_operator(&mut r, &root, seed.unwrap_or(0));
     let haptic = read_haptic(&mut r, &root);
+    let devices = read_devices(&mut r, &root, machine.as_ref());
+    if let Some(m) = machine.as_mut() {
+        for d in &devices {
+            let mute = match &d.kind {
+                DeviceKind::LaserAopd(l) => l.mute_above_sheet,
+                DeviceKind::LightCurtain(c) => c.mute_above_sheet,
+                DeviceKind::Guard { .. } => 0.0,
+            };
+            m.ram.speed_change_above_sheet = m.ram.speed_change_above_sheet.max(mute);
+        }
+    }
     r.finish(file, WHAT)?;
     let missing = || ConfigError { file: file.into(), what: WHAT, problems: vec![Problem { field: "(file)".into(), message: "incomplete scenario".into() }] };
     Ok(Scenario {
@@ -252,6 +270,7 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
         programme,
         operator: operator.ok_or_else(missing)?,
         haptic: haptic.ok_or_else(missing)?,
+        devices,
         duration: duration.ok_or_else(missing)?,
         seed: seed.ok_or_else(missing)?,
         timestep: timestep.ok_or_else(missing)?,
@@ -277,10 +296,15 @@ fn read_operator(r: &mut Reader, root: &Table, seed: u64) -> Option<OperatorChoi
     } else {
         Some(crate::operator::LEAVE_PUNCH_AT)
     };
+    let reach = if t.contains_key("reaches_in_after_pedal_s") {
+        r.number_in(t, "operator", "reaches_in_after_pedal_s", 0.0, 60.0, "a time after the pedal in s").map(Some)
+    } else {
+        Some(None)
+    };
     Some(OperatorChoice {
         right: right?,
         left: left?,
-        params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed, leave_punch_at: leave? },
+        params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed, leave_punch_at: leave?, reach_after_pedal: reach? },
         hands_apart: apart?,
     })
 }

@@ -15,6 +15,7 @@ use prehensa_sim::step::StepReport;
 use crate::body_parts::{HandParts, PartId};
 use crate::crush::{CrushEvent, CrushMonitor, Gap};
 use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
+use crate::devices::{device_checks, DeviceCheck, SafetySystem, Trip};
 use crate::haptic::HapticOperator;
 use crate::operator::{danger_distance, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
 use crate::ram::RamPhase;
@@ -109,6 +110,9 @@ pub struct TrialResult {
     pub device: Option<DeviceRecord>,
     /// The hazardous events and injuries, in order of onset.
     pub events: Vec<CrushEvent>,
+    /// The protective devices' trips, and each device's standard check.
+    pub trips: Vec<Trip>,
+    pub device_checks: Vec<DeviceCheck>,
     /// Per hand part, its name and the narrowest gap it was caught in, m (parts never caught
     /// left out).
     pub narrowest_gaps: Vec<(PartId, Gap, f64)>,
@@ -195,12 +199,16 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         unconverged_steps: 0,
         device: scenario.haptic.map(|_| DeviceRecord::default()),
         events: Vec::new(),
+        trips: Vec::new(),
+        device_checks: Vec::new(),
         narrowest_gaps: Vec::new(),
         timeline: Vec::new(),
     };
     let mut parts = HandParts::new(&sim, &[RIGHT, LEFT])?;
     let mut sides = Sides::new(&sim)?;
     let mut crush = CrushMonitor::new(&parts);
+    let mut safety = SafetySystem::new(scenario.devices.clone());
+    let mut ram_speed = 0.0;
     let half_width = punch_half_width(&machine.punch);
     let half_length = 0.5 * machine.frame.working_length;
     let sample_every = ((1.0 / SAMPLES_PER_SECOND) / scenario.timestep).round().max(1.0) as usize;
@@ -224,10 +232,12 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
             result.placement_errors.push(error);
         }
         let travel_before = cycle.ram.state.position;
-        cycle.step(&mut sim, command, &mut report)?;
+        let guard = safety.step(t, machine, part.thickness, &cycle.ram, ram_speed, &parts, &sides);
+        cycle.step(&mut sim, command, guard, &mut report)?;
+        ram_speed = (cycle.ram.state.position - travel_before) / scenario.timestep;
         parts.update(&sim)?;
         sides.update(&sim, scenario.timestep);
-        crush.step(sim.time(), &parts, &sides, &report, cycle.ram.state.position, Vec::new);
+        crush.step(sim.time(), &parts, &sides, &report, cycle.ram.state.position, || safety.states());
         step_times.push(step_start.elapsed().as_secs_f64());
         if !report.solver.converged {
             result.unconverged_steps += 1;
@@ -316,6 +326,8 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         }
     }
     result.events = crush.finish();
+    result.trips = safety.finish(&cycle.ram);
+    result.device_checks = device_checks(&scenario.devices, machine);
     result.misplaced_bends = cycle.misplaced_bends;
     result.step_median = median(&mut step_times.clone());
     result.step_p99 = percentile(&mut step_times.clone(), 0.99);
