@@ -85,6 +85,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         result.real_time_factor(),
         result.step_median * 1e6
     );
+    println!("  {}", prehensa_press::trial::verdict(&result));
     println!("Summary: {}\nReport: {}", summary_path.display(), report_path.display());
     Ok(())
 }

@@ -26,8 +26,8 @@ const TOP_KEYS: [&str; 12] =
 const LAYOUT_KEYS: [&str; 3] = ["gauge_fingers_mm", "supports_mm", "punch_blade_width_mm"];
 const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
 const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
-const OPERATOR_KEYS: [&str; 8] =
-    ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm", "leaves_punch_at_mm", "reaches_in_after_pedal_s"];
+const OPERATOR_KEYS: [&str; 9] =
+    ["right_hand", "left_hand", "speed", "reaction_time_s", "carefulness", "hands_apart_mm", "leaves_punch_at_mm", "reaches_in_after_pedal_s", "pads"];
 const HAND_KEYS: [&str; 2] = ["sex", "percentile"];
 const HAPTIC_KEYS: [&str; 4] = ["device", "max_force_n", "max_moment_nm", "bandwidth_hz"];
 
@@ -46,6 +46,8 @@ pub struct OperatorChoice {
     pub params: OperatorParams,
     /// Distance between the hands' centres, m.
     pub hands_apart: f64,
+    /// Whether the hands carry their soft pads (without, only bone capsules and palm boxes touch).
+    pub pads: bool,
 }
 
 /// A scenario ready to run (SI units).
@@ -301,7 +303,9 @@ fn read_operator(r: &mut Reader, root: &Table, seed: u64) -> Option<OperatorChoi
     } else {
         Some(None)
     };
+    let pads = r.boolean_or(t, "operator", "pads", true);
     Some(OperatorChoice {
+        pads: pads?,
         right: right?,
         left: left?,
         params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed, leave_punch_at: leave?, reach_after_pedal: reach? },

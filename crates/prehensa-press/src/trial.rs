@@ -13,7 +13,7 @@ use prehensa_sim::stats::{median, percentile};
 use prehensa_sim::step::StepReport;
 
 use crate::body_parts::{HandParts, PartId};
-use crate::crush::{CrushEvent, CrushMonitor, Gap};
+use crate::crush::{CrushEvent, CrushMonitor, EventKind, Gap};
 use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
 use crate::devices::{device_checks, DeviceCheck, SafetySystem, Trip};
 use crate::haptic::HapticOperator;
@@ -172,6 +172,9 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     let initial = operator.initial();
     for (rig, (pose, _)) in operator.rigs().iter().zip(&initial) {
         sc.add_hand(rig.name, rig.hand.clone(), FingerControl::JointPd, 1.0, 1.0, *pose);
+        if let Some(added) = sc.hands.last_mut() {
+            added.pads = scenario.operator.pads;
+        }
     }
     let mut sim = Simulation::new(&sc)?;
     for (rig, (_, q)) in operator.rigs().iter().zip(&initial) {
@@ -390,5 +393,91 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
             "largest_stretch_mm": d.largest_stretch * 1e3,
         })),
         "real_time_factor": result.real_time_factor(),
+        "devices": devices_json(scenario, result),
+        "trips": trips_json(result),
+        "hazardous_events": result.events.iter().filter(|e| e.kind == EventKind::Hazard).count(),
+        "injuries": result.events.iter().filter(|e| e.kind == EventKind::Injury).count(),
+        "events": events_json(result),
+        "narrowest_gaps": result.narrowest_gaps.iter().map(|(part, gap, width)| json!({"part": part.to_string(), "gap": gap.key(), "mm": width * 1e3})).collect::<Vec<_>>(),
+        "verdict": verdict(result),
     })
+}
+
+/// Each device with its standard check, for the summary.
+fn devices_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Value {
+    use serde_json::json;
+    let finite = |x: f64| if x.is_finite() { json!(x) } else { serde_json::Value::Null };
+    scenario.devices.iter().zip(&result.device_checks).map(|(d, c)| json!({
+            "name": d.name,
+            "type": d.type_name(),
+            "state": d.state.name(),
+            "check": {
+                "passed": c.passed,
+                "quantity": c.quantity,
+                "needed_mm": finite(c.needed * 1e3),
+                "installed_mm": finite(c.installed * 1e3),
+                "detail": c.detail,
+            },
+        })).collect::<Vec<_>>().into()
+}
+
+/// The devices' trips, for the summary.
+fn trips_json(result: &TrialResult) -> serde_json::Value {
+    use serde_json::json;
+    result.trips.iter().map(|t| json!({
+            "device": t.device,
+            "beam": t.beam,
+            "by": t.by,
+            "detected_s": t.detected_at,
+            "commanded_s": t.commanded_at,
+            "ram_travel_mm": t.ram_travel * 1e3,
+            "ram_speed_mm_s": t.ram_speed * 1e3,
+            "stopped_travel_mm": t.stopped_travel.map(|x| x * 1e3),
+            "stopped_s": t.stopped_at,
+            "overrun_mm": t.stopped_travel.map(|x| (x - t.ram_travel) * 1e3),
+        })).collect::<Vec<_>>().into()
+}
+
+/// The hazardous events and injuries, for the summary.
+fn events_json(result: &TrialResult) -> serde_json::Value {
+    use serde_json::json;
+    result.events.iter().map(|e| json!({
+            "kind": if e.kind == EventKind::Injury { "injury" } else { "hazard" },
+            "side": e.part.side,
+            "finger": e.part.finger.map(|f| f.name()),
+            "phalanx": e.part.phalanx,
+            "body_part": e.category.name(),
+            "gap": e.gap.key(),
+            "started_s": e.started_at,
+            "ended_s": e.ended_at,
+            "gap_mm": e.gap_at_onset * 1e3,
+            "narrowest_gap_mm": e.narrowest_gap * 1e3,
+            "en349_minimum_gap_mm": e.category.minimum_gap() * 1e3,
+            "closing_speed_mm_s": e.closing_speed * 1e3,
+            "fastest_closing_mm_s": e.fastest_closing * 1e3,
+            "pinch_force_n": e.pinch_force,
+            "ram_travel_mm": e.ram_travel * 1e3,
+            "devices": e.devices,
+        })).collect::<Vec<_>>().into()
+}
+
+/// The trial's outcome in one sentence.
+pub fn verdict(result: &TrialResult) -> String {
+    let injuries: Vec<_> = result.events.iter().filter(|e| e.kind == EventKind::Injury).collect();
+    let hazards = result.events.iter().filter(|e| e.kind == EventKind::Hazard).count();
+    let trips = result.trips.len();
+    let stopped = if trips > 0 { format!("the protective devices tripped {trips} time(s)") } else { "no protective device tripped".to_string() };
+    if let Some(first) = injuries.first() {
+        format!(
+            "Injury: the {} was crushed in the {} gap at {:.2} s ({} injury event(s) in all); {stopped}.",
+            first.part,
+            first.gap.name(),
+            first.started_at,
+            injuries.len()
+        )
+    } else if hazards > 0 {
+        format!("No injury, but {hazards} hazardous event(s): a hand part inside a closing gap narrower than EN ISO 13854 allows; {stopped}.")
+    } else {
+        format!("No injury and no hazardous event; {stopped}.")
+    }
 }
