@@ -1,6 +1,7 @@
 //! The trial's report: one self-contained HTML file (no scripts, no external resources) with
 //! the scenario, the bends, the operator's closest approach to the tools, and timeline plots.
 
+use prehensa_press::crush::EventKind;
 use std::fmt::Write as _;
 
 use prehensa_press::scenario::Scenario;
@@ -13,6 +14,74 @@ fn escape(s: &str) -> String {
 }
 
 /// The report of `result` on `scenario`; `summary` is the JSON written beside it.
+/// The devices' checks and trips, and the hazardous events and injuries.
+fn safety_sections(h: &mut String, result: &TrialResult) {
+    if !result.device_checks.is_empty() {
+        let _ = write!(h, "<h2>Protective devices</h2><table><tr><th>device</th><th>check</th><th>needed mm</th><th>installed mm</th><th>result</th></tr>");
+        for c in &result.device_checks {
+            let mm = |x: f64| if x.is_finite() { format!("{:.1}", x * 1e3) } else { "—".into() };
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td style=\"text-align:left\">{}: {}</td><td>{}</td><td>{}</td><td class=\"{}\">{}</td></tr>",
+                escape(&c.device),
+                escape(&c.quantity),
+                escape(&c.detail),
+                mm(c.needed),
+                mm(c.installed),
+                if c.passed { "ok" } else { "bad" },
+                if c.passed { "pass" } else { "fail" }
+            );
+        }
+        let _ = write!(h, "</table>");
+    }
+    if !result.trips.is_empty() {
+        let _ = write!(h, "<h3>Trips</h3><table><tr><th>device</th><th>seen s</th><th>beam</th><th>broken by</th><th>ram mm/s</th><th>stop commanded s</th><th>overrun mm</th><th>at rest s</th></tr>");
+        for t in &result.trips {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td>{:.0}</td><td>{:.3}</td><td>{}</td><td>{}</td></tr>",
+                escape(&t.device),
+                t.detected_at,
+                escape(&t.beam),
+                escape(&t.by),
+                t.ram_speed * 1e3,
+                t.commanded_at,
+                t.stopped_travel.map_or("—".into(), |x| format!("{:.1}", (x - t.ram_travel) * 1e3)),
+                t.stopped_at.map_or("—".into(), |x| format!("{x:.3}"))
+            );
+        }
+        let _ = write!(h, "</table>");
+    }
+    let _ = write!(h, "<h2>Hazardous events and injuries</h2>");
+    if result.events.is_empty() {
+        let _ =
+            write!(h, "<p class=\"ok\">None: no hand part was inside a closing gap narrower than EN ISO 13854 allows while it closed faster than 10 mm/s.</p>");
+        return;
+    }
+    let _ = write!(
+        h,
+        "<table><tr><th>kind</th><th>part</th><th>gap</th><th>from s</th><th>to s</th><th>gap mm</th><th>narrowest mm</th><th>closing mm/s</th><th>pinch N</th><th>devices</th></tr>"
+    );
+    for e in &result.events {
+        let _ = write!(
+            h,
+            "<tr><td class=\"{}\">{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.0}</td><td>{:.0}</td><td>{}</td></tr>",
+            if e.kind == EventKind::Injury { "bad" } else { "" },
+            e.kind.name(),
+            escape(&e.part.to_string()),
+            escape(e.gap.name()),
+            e.started_at,
+            e.ended_at.map_or("end".into(), |x| format!("{x:.3}")),
+            e.gap_at_onset * 1e3,
+            e.narrowest_gap * 1e3,
+            e.fastest_closing * 1e3,
+            e.pinch_force,
+            escape(&e.devices.join(", "))
+        );
+    }
+    let _ = write!(h, "</table>");
+}
+
 pub fn html(scenario: &Scenario, result: &TrialResult, summary: &serde_json::Value) -> String {
     let mut h = String::new();
     let _ = write!(
@@ -25,12 +94,19 @@ pub fn html(scenario: &Scenario, result: &TrialResult, summary: &serde_json::Val
         name = escape(&scenario.name)
     );
     let _ = write!(h, "<h1>Press-brake trial: {}</h1><p>{}</p>", escape(&scenario.name), escape(scenario.description.trim()));
+    let injured = result.events.iter().any(|e| e.kind == EventKind::Injury);
+    let _ = write!(h, "<p class=\"{}\"><strong>{}</strong></p>", if injured { "bad" } else { "ok" }, escape(&prehensa_press::trial::verdict(result)));
+    let devices = if scenario.devices.is_empty() {
+        "none".to_string()
+    } else {
+        scenario.devices.iter().map(|d| format!("{} ({}, {})", escape(&d.name), d.type_name(), d.state.name())).collect::<Vec<_>>().join("; ")
+    };
     let _ = write!(
         h,
         "<h2>Work situation</h2><table><tr><th>item</th><th>value</th></tr>\
          <tr><td>machine</td><td>{} ({})</td></tr><tr><td>part</td><td>{:.0} × {:.0} × {:.1} mm, {:.0} MPa</td></tr>\
          <tr><td>operator</td><td>carefulness {:.2}, speed {:.2}, reaction {:.2} s, hands {:?} {:.0} % / {:?} {:.0} %</td></tr>\
-         <tr><td>protective devices</td><td>none (not modelled yet)</td></tr><tr><td>seed</td><td>{}</td></tr></table>",
+         <tr><td>protective devices</td><td>{}</td></tr><tr><td>seed</td><td>{}</td></tr></table>",
         escape(&scenario.machine.name),
         escape(&scenario.machine_source),
         scenario.part.width * 1e3,
@@ -44,8 +120,10 @@ pub fn html(scenario: &Scenario, result: &TrialResult, summary: &serde_json::Val
         scenario.operator.right.percentile,
         scenario.operator.left.sex,
         scenario.operator.left.percentile,
+        devices,
         scenario.seed
     );
+    safety_sections(&mut h, result);
     let _ = write!(
         h,
         "<h2>Bends</h2><table><tr><th>bend</th><th>programmed °</th><th>reached °</th><th>error °</th><th>bend line to punch mm</th><th>cycle s</th></tr>"

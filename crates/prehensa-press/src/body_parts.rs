@@ -96,6 +96,17 @@ impl PlacedPart {
         }
     }
 
+    /// The part moved rigidly by `pose` (applied after its placement).
+    pub fn moved(&self, pose: &Pose) -> PlacedPart {
+        let shape = match self.shape {
+            PartShape::Capsule { a, b, radius, bone_radius } => {
+                PartShape::Capsule { a: pose.transform_point(&a), b: pose.transform_point(&b), radius, bone_radius }
+            }
+            PartShape::Box { pose: at, half_extents } => PartShape::Box { pose: pose.compose(&at), half_extents },
+        };
+        PlacedPart { shape, ..*self }
+    }
+
     /// The points along the part where its gaps are measured (a phalanx's axis ends and middle,
     /// the palm's centre and its four corners at mid-thickness).
     pub fn probe_points(&self) -> ([Vector3<f64>; 5], usize) {

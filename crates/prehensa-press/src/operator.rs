@@ -9,9 +9,14 @@
 //! the die and the supports; the pedal after a reaction time. A careful operator (carefulness
 //! ≥ ½) takes the hands down and away before the punch reaches the sheet; a careless one holds
 //! at the die's edge and keeps holding the front flange with one hand, riding up with it as it
-//! rises (the sheet follow-up that breaks wrists) and pushed by it, while the other goes round
-//! the sheet's front edge, turns palm down and holds the sheet flat with its fingertips under
-//! the punch while the ram approaches, leaving only when the punch tip is 50 mm from the sheet.
+//! rises (the sheet follow-up that breaks wrists) and pushed by it, while the other, before the
+//! pedal, goes round the sheet's front edge, turns palm down and holds the sheet flat with its
+//! straight fingers under the punch line (the hand pitched fingertips down, so that the fingers'
+//! pulps and not the thumb — palmar of the palm — lie on it). It leaves (out along the sheet
+//! first, then up) when the punch tip comes within `leave_punch_at` of the sheet, or a reaction
+//! time after the ram stops or the punch touches it; or it reaches in only a set time after the
+//! pedal, while the ram closes. After a protective device's stop the operator resets the machine
+//! once the hands are out, and presses the pedal again.
 //! Speed scales every motion; the seed draws small grip and timing variations, so the same seed
 //! gives a bit-identical trial. The sheet is held only through the contact solve.
 //!

@@ -104,8 +104,11 @@ pub struct TrialResult {
     pub step_max: f64,
     pub simulated: f64,
     pub wall: f64,
-    /// Steps whose solve hit its sweep limit.
+    /// Steps whose solve hit its sweep limit, the largest residual of the contact law a step's
+    /// solve ended with (m/s), and the largest force one contact carried, N.
     pub unconverged_steps: usize,
+    pub largest_residual: f64,
+    pub largest_contact_force: f64,
     /// The force-feedback arm, if the scenario has one.
     pub device: Option<DeviceRecord>,
     /// The hazardous events and injuries, in order of onset.
@@ -200,6 +203,8 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         simulated: 0.0,
         wall: 0.0,
         unconverged_steps: 0,
+        largest_residual: 0.0,
+        largest_contact_force: 0.0,
         device: scenario.haptic.map(|_| DeviceRecord::default()),
         events: Vec::new(),
         trips: Vec::new(),
@@ -245,6 +250,8 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         if !report.solver.converged {
             result.unconverged_steps += 1;
         }
+        result.largest_residual = result.largest_residual.max(report.solver.residual);
+        result.largest_contact_force = report.contacts.iter().map(|c| c.force).fold(result.largest_contact_force, f64::max);
         // Measurements.
         let (root, q, _) = sim.articulated_state(SHEET)?;
         if root.translation.z < zs - 0.05 {
@@ -386,6 +393,8 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
         "weight_carried_by_the_hands": result.carried_fraction,
         "step_time_us": {"median": result.step_median * 1e6, "p99": result.step_p99 * 1e6, "max": result.step_max * 1e6},
         "unconverged_steps": result.unconverged_steps,
+        "largest_solver_residual_m_s": result.largest_residual,
+        "largest_contact_force_n": result.largest_contact_force,
         "haptic_arm": result.device.map(|d| json!({
             "largest_force_n": d.largest_force,
             "largest_moment_nm": d.largest_moment,
@@ -407,58 +416,80 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
 fn devices_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Value {
     use serde_json::json;
     let finite = |x: f64| if x.is_finite() { json!(x) } else { serde_json::Value::Null };
-    scenario.devices.iter().zip(&result.device_checks).map(|(d, c)| json!({
-            "name": d.name,
-            "type": d.type_name(),
-            "state": d.state.name(),
-            "check": {
-                "passed": c.passed,
-                "quantity": c.quantity,
-                "needed_mm": finite(c.needed * 1e3),
-                "installed_mm": finite(c.installed * 1e3),
-                "detail": c.detail,
-            },
-        })).collect::<Vec<_>>().into()
+    scenario
+        .devices
+        .iter()
+        .zip(&result.device_checks)
+        .map(|(d, c)| {
+            json!({
+                "name": d.name,
+                "type": d.type_name(),
+                "state": d.state.name(),
+                "check": {
+                    "passed": c.passed,
+                    "quantity": c.quantity,
+                    "needed_mm": finite(c.needed * 1e3),
+                    "installed_mm": finite(c.installed * 1e3),
+                    "detail": c.detail,
+                },
+            })
+        })
+        .collect::<Vec<_>>()
+        .into()
 }
 
 /// The devices' trips, for the summary.
 fn trips_json(result: &TrialResult) -> serde_json::Value {
     use serde_json::json;
-    result.trips.iter().map(|t| json!({
-            "device": t.device,
-            "beam": t.beam,
-            "by": t.by,
-            "detected_s": t.detected_at,
-            "commanded_s": t.commanded_at,
-            "ram_travel_mm": t.ram_travel * 1e3,
-            "ram_speed_mm_s": t.ram_speed * 1e3,
-            "stopped_travel_mm": t.stopped_travel.map(|x| x * 1e3),
-            "stopped_s": t.stopped_at,
-            "overrun_mm": t.stopped_travel.map(|x| (x - t.ram_travel) * 1e3),
-        })).collect::<Vec<_>>().into()
+    result
+        .trips
+        .iter()
+        .map(|t| {
+            json!({
+                "device": t.device,
+                "beam": t.beam,
+                "by": t.by,
+                "detected_s": t.detected_at,
+                "commanded_s": t.commanded_at,
+                "ram_travel_mm": t.ram_travel * 1e3,
+                "ram_speed_mm_s": t.ram_speed * 1e3,
+                "stopped_travel_mm": t.stopped_travel.map(|x| x * 1e3),
+                "stopped_s": t.stopped_at,
+                "overrun_mm": t.stopped_travel.map(|x| (x - t.ram_travel) * 1e3),
+            })
+        })
+        .collect::<Vec<_>>()
+        .into()
 }
 
 /// The hazardous events and injuries, for the summary.
 fn events_json(result: &TrialResult) -> serde_json::Value {
     use serde_json::json;
-    result.events.iter().map(|e| json!({
-            "kind": if e.kind == EventKind::Injury { "injury" } else { "hazard" },
-            "side": e.part.side,
-            "finger": e.part.finger.map(|f| f.name()),
-            "phalanx": e.part.phalanx,
-            "body_part": e.category.name(),
-            "gap": e.gap.key(),
-            "started_s": e.started_at,
-            "ended_s": e.ended_at,
-            "gap_mm": e.gap_at_onset * 1e3,
-            "narrowest_gap_mm": e.narrowest_gap * 1e3,
-            "en349_minimum_gap_mm": e.category.minimum_gap() * 1e3,
-            "closing_speed_mm_s": e.closing_speed * 1e3,
-            "fastest_closing_mm_s": e.fastest_closing * 1e3,
-            "pinch_force_n": e.pinch_force,
-            "ram_travel_mm": e.ram_travel * 1e3,
-            "devices": e.devices,
-        })).collect::<Vec<_>>().into()
+    result
+        .events
+        .iter()
+        .map(|e| {
+            json!({
+                "kind": if e.kind == EventKind::Injury { "injury" } else { "hazard" },
+                "side": e.part.side,
+                "finger": e.part.finger.map(|f| f.name()),
+                "phalanx": e.part.phalanx,
+                "body_part": e.category.name(),
+                "gap": e.gap.key(),
+                "started_s": e.started_at,
+                "ended_s": e.ended_at,
+                "gap_mm": e.gap_at_onset * 1e3,
+                "narrowest_gap_mm": e.narrowest_gap * 1e3,
+                "en349_minimum_gap_mm": e.category.minimum_gap() * 1e3,
+                "closing_speed_mm_s": e.closing_speed * 1e3,
+                "fastest_closing_mm_s": e.fastest_closing * 1e3,
+                "pinch_force_n": e.pinch_force,
+                "ram_travel_mm": e.ram_travel * 1e3,
+                "devices": e.devices,
+            })
+        })
+        .collect::<Vec<_>>()
+        .into()
 }
 
 /// The trial's outcome in one sentence.
