@@ -21,6 +21,9 @@ fn tool_pressing_on_the_tracked_hand_stays_stable() {
             let palm = Pose::new(rotation_about_axis(&Vector3::x(), std::f64::consts::PI), Vector3::new(0.0, 0.0, 1.0));
             let mut scene = Scene { timestep, ..Scene::new() };
             scene.add_hand("hand", hand.clone(), FingerControl::JointPd, gain_scale, gain_scale, palm);
+            // The thesis's rigid contact at any force: at gains ×100 the tool presses with tens of
+            // kN, far past the force at which a real hand's contacts give way.
+            scene.hands[0].contact_force_limit = f64::INFINITY;
             let radius = 0.03;
             let mass = 0.3;
             let start = Pose::new(Matrix3::identity(), Vector3::new(0.0, 0.0, 1.0 + half_thickness + radius + 0.02));

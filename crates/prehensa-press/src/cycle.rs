@@ -219,7 +219,9 @@ impl BendingCycle {
             self.phase = CyclePhase::Ready;
         }
         // The ram: armed when ready, started by the pedal.
-        if self.phase == CyclePhase::Ready && command.run && !command.emergency && !safety.hold {
+        // A working two-hand control replaces the pedal.
+        let run = safety.two_hand.unwrap_or(command.run);
+        if self.phase == CyclePhase::Ready && run && !command.emergency && !safety.hold {
             let bend = &self.programme[self.bend];
             self.ram.arm(Stroke::for_bend(&self.machine, self.part.thickness, bend.angle)?);
             self.phase = CyclePhase::Stroke;
@@ -232,7 +234,7 @@ impl BendingCycle {
         // command inputs as the operator's.
         let descending = matches!(self.ram.phase, RamPhase::FastApproach | RamPhase::SlowClosing | RamPhase::Bending);
         let ram_command = RamCommand {
-            run: command.run && !self.misplaced && !safety.hold,
+            run: run && !self.misplaced && !safety.hold,
             stop: command.emergency || safety.stop || (self.misplaced && descending),
             reset: command.reset || (self.misplaced && self.ram.phase == RamPhase::Stopped),
         };

@@ -4,16 +4,22 @@
 use prehensa_sim::config::Reader;
 use toml::Table;
 
-use crate::devices::{default_beam_depth, Device, DeviceKind, DeviceState, GuardPosition, LaserAopd, LaserBeam, LightCurtain};
+use nalgebra::Vector3;
+
+use crate::devices::{default_beam_depth, Device, DeviceKind, DeviceState, GuardPosition, LaserAopd, LaserBeam, LightCurtain, TwoHandControl};
 use crate::machine::Machine;
 use crate::machine_file::mm;
 use crate::standards::Approach;
+use crate::workstation::shoulder_height;
 
 const COMMON_KEYS: [&str; 4] = ["type", "name", "state", "misalignment_mm"];
 const LASER_KEYS: [&str; 5] = ["response_ms", "beams_mm", "beam_diameter_mm", "mute_above_sheet_mm", "back_gauge_mode"];
 const CURTAIN_KEYS: [&str; 9] =
     ["response_ms", "resolution_mm", "beam_diameter_mm", "distance_mm", "bottom_mm", "height_mm", "width_mm", "approach", "mute_above_sheet_mm"];
 const GUARD_KEYS: [&str; 2] = ["position", "open"];
+const TWO_HAND_KEYS: [&str; 3] = ["response_ms", "buttons_mm", "reach_mm"];
+/// How close a hand must come to an actuator to hold it when not given, mm.
+const TWO_HAND_REACH: f64 = 15.0;
 
 /// The default laser beams: (name, y from the punch plane towards the operator, mm).
 const LASER_BEAMS: [(&str, f64); 3] = [("front", 10.0), ("middle", 0.0), ("rear", -10.0)];
@@ -26,7 +32,8 @@ fn response(r: &mut Reader, t: &Table, p: &str) -> Option<f64> {
     r.number_in(t, p, "response_ms", 0.0, 1000.0, "a response time in ms").map(|x| x * 1e-3)
 }
 
-fn optional_mm(r: &mut Reader, t: &Table, p: &str, key: &str, min: f64, max: f64, what: &str, default: f64) -> Option<f64> {
+/// A length in mm within `(min, max, what it is)`, or `default` (m) when absent; m.
+fn optional_mm(r: &mut Reader, t: &Table, p: &str, key: &str, (min, max, what): (f64, f64, &str), default: f64) -> Option<f64> {
     if t.contains_key(key) {
         r.number_in(t, p, key, min, max, what).map(|x| x * 1e-3)
     } else {
@@ -43,8 +50,8 @@ pub fn read_devices(r: &mut Reader, root: &Table, machine: Option<&Machine>) -> 
             &p,
             "type",
             None,
-            |s| ["laser-aopd", "light-curtain", "guard"].contains(&s).then(|| s.to_string()),
-            "\"laser-aopd\", \"light-curtain\" or \"guard\"",
+            |s| ["laser-aopd", "light-curtain", "guard", "two-hand"].contains(&s).then(|| s.to_string()),
+            "\"laser-aopd\", \"light-curtain\", \"guard\" or \"two-hand\"",
         );
         let name = if t.contains_key("name") { r.string(t, &p, "name") } else { Some(format!("{} {}", kind_name.as_deref().unwrap_or("device"), i + 1)) };
         let state_name = r.choice(
@@ -52,19 +59,20 @@ pub fn read_devices(r: &mut Reader, root: &Table, machine: Option<&Machine>) -> 
             &p,
             "state",
             Some("active"),
-            |s| ["active", "bypassed", "misaligned"].contains(&s).then(|| s.to_string()),
-            "\"active\", \"bypassed\" or \"misaligned\"",
+            |s| ["active", "bypassed", "muted", "misaligned"].contains(&s).then(|| s.to_string()),
+            "\"active\", \"bypassed\", \"muted\" or \"misaligned\"",
         );
         let state = match state_name.as_deref() {
-            Some("misaligned") => match r.numbers::<2>(t, &p, "misalignment_mm") {
-                Some([dy, dz]) => Some(DeviceState::Misaligned { dy: dy * 1e-3, dz: dz * 1e-3 }),
-                None => None,
-            },
+            Some("misaligned") => r.numbers::<2>(t, &p, "misalignment_mm").map(|[dy, dz]| DeviceState::Misaligned { dy: dy * 1e-3, dz: dz * 1e-3 }),
             Some(s) => {
                 if t.contains_key("misalignment_mm") {
                     r.problem(&Reader::path(&p, "misalignment_mm"), format!("only for state = \"misaligned\", the device is \"{s}\""));
                 }
-                Some(if s == "bypassed" { DeviceState::Bypassed } else { DeviceState::Active })
+                Some(match s {
+                    "bypassed" => DeviceState::Bypassed,
+                    "muted" => DeviceState::Muted,
+                    _ => DeviceState::Active,
+                })
             }
             None => None,
         };
@@ -94,6 +102,10 @@ pub fn read_devices(r: &mut Reader, root: &Table, machine: Option<&Machine>) -> 
                 let open = r.boolean_or(t, &p, "open", false);
                 position.zip(open).map(|(position, open)| DeviceKind::Guard { position, open })
             }
+            Some("two-hand") => {
+                r.unknown_keys(t, &p, &[&COMMON_KEYS[..], &TWO_HAND_KEYS[..]].concat());
+                read_two_hand(r, t, &p, machine).map(DeviceKind::TwoHand)
+            }
             _ => None,
         };
         if let (Some(name), Some(kind), Some(state)) = (name, kind, state) {
@@ -108,7 +120,7 @@ pub fn read_devices(r: &mut Reader, root: &Table, machine: Option<&Machine>) -> 
 
 fn read_laser(r: &mut Reader, t: &Table, p: &str, machine: Option<&Machine>) -> Option<LaserAopd> {
     let response_time = response(r, t, p);
-    let diameter = optional_mm(r, t, p, "beam_diameter_mm", 0.1, 20.0, "a beam diameter in mm", LASER_BEAM_DIAMETER * 1e-3);
+    let diameter = optional_mm(r, t, p, "beam_diameter_mm", (0.1, 20.0, "a beam diameter in mm"), LASER_BEAM_DIAMETER * 1e-3);
     let back_gauge_mode = r.boolean_or(t, p, "back_gauge_mode", false);
     let (machine, response_time) = (machine?, response_time?);
     let depth = default_beam_depth(machine, response_time);
@@ -136,7 +148,7 @@ fn read_laser(r: &mut Reader, t: &Table, p: &str, machine: Option<&Machine>) -> 
     let deepest = beams.iter().map(|b| b.below_tip).fold(0.0, f64::max);
     // Muted no higher than the sheet would break the deepest beam.
     let default_mute = deepest.max(machine.ram.speed_change_above_sheet);
-    let mute = optional_mm(r, t, p, "mute_above_sheet_mm", 0.0, 200.0, "a height in mm", default_mute)?;
+    let mute = optional_mm(r, t, p, "mute_above_sheet_mm", (0.0, 200.0, "a height in mm"), default_mute)?;
     if mute < deepest {
         r.problem(
             &Reader::path(p, "mute_above_sheet_mm"),
@@ -151,10 +163,31 @@ fn read_laser(r: &mut Reader, t: &Table, p: &str, machine: Option<&Machine>) -> 
     Some(LaserAopd { beams, beam_diameter: diameter?, mute_above_sheet: mute, response_time, back_gauge_mode: back_gauge_mode? })
 }
 
+fn read_two_hand(r: &mut Reader, t: &Table, p: &str, machine: Option<&Machine>) -> Option<TwoHandControl> {
+    let response_time = response(r, t, p);
+    let reach = optional_mm(r, t, p, "reach_mm", (1.0, 100.0, "a reach in mm"), TWO_HAND_REACH * 1e-3);
+    let rows = r.rows::<3>(t, p, "buttons_mm");
+    let buttons = rows.and_then(|rows| {
+        if rows.len() != 2 {
+            r.problem(
+                &Reader::path(p, "buttons_mm"),
+                format!("expected two actuators [[x, y, z], [x, y, z]] (the right hand's, the left's), got {}", rows.len()),
+            );
+            None
+        } else {
+            Some(rows)
+        }
+    });
+    let zs = shoulder_height(machine?);
+    // Given in mm from the bed's centre, the die axis and the die's shoulder plane.
+    let buttons = buttons?.iter().map(|[x, y, z]| Vector3::new(x * 1e-3, y * 1e-3, zs + z * 1e-3)).collect::<Vec<_>>();
+    Some(TwoHandControl { buttons: [buttons[0], buttons[1]], reach: reach?, response_time: response_time? })
+}
+
 fn read_curtain(r: &mut Reader, t: &Table, p: &str, machine: Option<&Machine>) -> Option<LightCurtain> {
     let response_time = response(r, t, p);
     let resolution = mm(r.number_in(t, p, "resolution_mm", 10.0, 200.0, "a detection capability in mm"));
-    let diameter = optional_mm(r, t, p, "beam_diameter_mm", 0.5, 50.0, "a beam diameter in mm", CURTAIN_BEAM_DIAMETER * 1e-3);
+    let diameter = optional_mm(r, t, p, "beam_diameter_mm", (0.5, 50.0, "a beam diameter in mm"), CURTAIN_BEAM_DIAMETER * 1e-3);
     let distance = mm(r.number_in(t, p, "distance_mm", 0.0, 3000.0, "a distance from the die axis in mm"));
     let approach = r.choice(
         t,
@@ -168,11 +201,11 @@ fn read_curtain(r: &mut Reader, t: &Table, p: &str, machine: Option<&Machine>) -
         },
         "\"normal\" or \"parallel\"",
     );
-    let bottom = optional_mm(r, t, p, "bottom_mm", -500.0, 2000.0, "a height above the die's shoulders in mm", 0.01);
+    let bottom = optional_mm(r, t, p, "bottom_mm", (-500.0, 2000.0, "a height above the die's shoulders in mm"), 0.01);
     let height = if approach == Some(Approach::Normal) { mm(r.number_in(t, p, "height_mm", 10.0, 3000.0, "a protective height in mm")) } else { Some(0.0) };
     let machine = machine?;
-    let width = optional_mm(r, t, p, "width_mm", 10.0, 10_000.0, "a width in mm", machine.frame.working_length)?;
-    let mute = optional_mm(r, t, p, "mute_above_sheet_mm", 0.0, 200.0, "a height in mm", machine.ram.speed_change_above_sheet)?;
+    let width = optional_mm(r, t, p, "width_mm", (10.0, 10_000.0, "a width in mm"), machine.frame.working_length)?;
+    let mute = optional_mm(r, t, p, "mute_above_sheet_mm", (0.0, 200.0, "a height in mm"), machine.ram.speed_change_above_sheet)?;
     let (resolution, diameter) = (resolution?, diameter?);
     if diameter >= resolution {
         r.problem(

@@ -23,16 +23,18 @@
 //!
 //! A beam is interrupted when a hand part covers its whole width (see
 //! [`crate::body_parts::PlacedPart::blocks`]) or one of the sheet's segments lies across it.
-//! Each device is `active`, `bypassed` (fitted but its output ignored: it never stops the ram) or
-//! `misaligned` (its beams displaced from where they were set, by an offset in y and z).
+//! Each device is `active`, `bypassed` (fitted but its output ignored: it never stops the ram),
+//! `muted` (its field off for the whole trial: the tools close at safe speed all the way, the
+//! Defender manual's "field muted mode") or `misaligned` (its beams displaced from where they
+//! were set, by an offset in y and z).
 
 use nalgebra::Vector3;
 
-use crate::body_parts::HandParts;
+use crate::body_parts::{HandParts, PartShape, PlacedPart};
 use crate::machine::Machine;
 use crate::ram::{RamController, RamPhase};
 use crate::sides::Sides;
-use crate::standards::{self, Approach};
+use crate::standards::{self, Approach, MinimumDistance};
 use crate::workstation::{punch_tip_height, shoulder_height};
 
 /// The back-gauge mode's early mute of the rear beam, m above the mute point (Lazer Safe
@@ -49,6 +51,9 @@ pub enum DeviceState {
     Active,
     /// Fitted, its output ignored.
     Bypassed,
+    /// Its field switched off for the whole trial, the tools closing at safe speed only (Lazer
+    /// Safe's "field muted mode").
+    Muted,
     /// Its beams displaced by (y, z), m.
     Misaligned {
         dy: f64,
@@ -61,6 +66,7 @@ impl DeviceState {
         match self {
             DeviceState::Active => "active",
             DeviceState::Bypassed => "bypassed",
+            DeviceState::Muted => "muted",
             DeviceState::Misaligned { .. } => "misaligned",
         }
     }
@@ -145,6 +151,37 @@ impl LightCurtain {
     }
 }
 
+/// A two-hand control: the stroke runs while both actuators are held, each by its hand.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoHandControl {
+    /// The right hand's and the left hand's actuator, world frame, m.
+    pub buttons: [Vector3<f64>; 2],
+    /// How close a part of the hand must come to an actuator's centre to hold it, m.
+    pub reach: f64,
+    /// From a release to the stop, s.
+    pub response_time: f64,
+}
+
+impl TwoHandControl {
+    /// Whether each actuator is held now: a part of its hand (`HandParts` order: right, left)
+    /// within reach of it.
+    pub fn held(&self, parts: &[PlacedPart]) -> [bool; 2] {
+        [0, 1].map(|h| {
+            parts.iter().filter(|p| p.id.hand == h).any(|p| match p.shape {
+                PartShape::Capsule { a, b, radius, .. } => point_segment_distance(&self.buttons[h], &a, &b) <= radius + self.reach,
+                PartShape::Box { .. } => false,
+            })
+        })
+    }
+}
+
+/// The distance from `p` to the segment `a b`, m.
+fn point_segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let d = b - a;
+    let s = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + d * s)).norm()
+}
+
 /// Where a guard is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GuardPosition {
@@ -162,6 +199,7 @@ pub enum DeviceKind {
         position: GuardPosition,
         open: bool,
     },
+    TwoHand(TwoHandControl),
 }
 
 /// A protective device of the workstation.
@@ -179,6 +217,7 @@ impl Device {
             DeviceKind::LaserAopd(_) => "laser-aopd",
             DeviceKind::LightCurtain(_) => "light-curtain",
             DeviceKind::Guard { .. } => "guard",
+            DeviceKind::TwoHand(_) => "two-hand",
         }
     }
 }
@@ -215,7 +254,7 @@ pub fn device_checks(devices: &[Device], machine: &Machine) -> Vec<DeviceCheck> 
         .iter()
         .map(|d| {
             let off = d.state.offset();
-            let bypassed = d.state == DeviceState::Bypassed;
+            let bypassed = matches!(d.state, DeviceState::Bypassed | DeviceState::Muted);
             let state_note = if d.state == DeviceState::Active { String::new() } else { format!(" The device is {}.", d.state.name()) };
             match &d.kind {
                 DeviceKind::LaserAopd(l) => {
@@ -237,37 +276,19 @@ pub fn device_checks(devices: &[Device], machine: &Machine) -> Vec<DeviceCheck> 
                     }
                 }
                 DeviceKind::LightCurtain(c) => {
-                    let time = c.response_time + machine.ram.stopping.time(v);
                     let device = standards::Device::LightCurtain { resolution: c.resolution };
                     let height = (c.approach == Approach::Parallel).then_some(shoulder_height(machine) + c.bottom);
-                    match standards::iso13855(device, time, c.approach, height) {
-                        Ok(s) => {
-                            let installed = c.distance + off.y;
-                            DeviceCheck {
-                                device: d.name.clone(),
-                                passed: installed >= s.distance && !bypassed,
-                                quantity: "minimum distance S (ISO 13855)".into(),
-                                needed: s.distance,
-                                installed,
-                                detail: format!(
-                                    "S = {:.0} mm for d = {:.0} mm and T = {:.0} ms ({}); installed at {:.0} mm.{state_note}",
-                                    s.distance * 1e3,
-                                    c.resolution * 1e3,
-                                    time * 1e3,
-                                    s.rule,
-                                    installed * 1e3
-                                ),
-                            }
-                        }
-                        Err(e) => DeviceCheck {
-                            device: d.name.clone(),
-                            passed: false,
-                            quantity: "minimum distance S (ISO 13855)".into(),
-                            needed: f64::NAN,
-                            installed: c.distance,
-                            detail: format!("no ISO 13855 distance: {e}"),
-                        },
-                    }
+                    let describe = |s: &MinimumDistance, time: f64, installed: f64| {
+                        format!("S = {:.0} mm for d = {:.0} mm and T = {:.0} ms ({}); installed at {:.0} mm.", s.distance * 1e3, c.resolution * 1e3, time * 1e3, s.rule, installed * 1e3)
+                    };
+                    distance_check(d, machine, (device, c.approach, height), c.response_time, c.distance + off.y, describe)
+                }
+                DeviceKind::TwoHand(c) => {
+                    let installed = c.buttons.iter().map(|b| b.y.abs()).fold(f64::INFINITY, f64::min);
+                    let describe = |s: &MinimumDistance, time: f64, installed: f64| {
+                        format!("S = {:.0} mm for T = {:.0} ms ({}); the nearer actuator {:.0} mm from the die axis.", s.distance * 1e3, time * 1e3, s.rule, installed * 1e3)
+                    };
+                    distance_check(d, machine, (standards::Device::TwoHand, Approach::Normal, None), c.response_time, installed, describe)
                 }
                 DeviceKind::Guard { open, .. } => DeviceCheck {
                     device: d.name.clone(),
@@ -280,6 +301,33 @@ pub fn device_checks(devices: &[Device], machine: &Machine) -> Vec<DeviceCheck> 
             }
         })
         .collect()
+}
+
+/// The ISO 13855 check of a device installed at `installed` (m) that responds in `response` (s):
+/// S for T = that response plus the machine's stopping time from approach speed; `describe` says
+/// it with its numbers (S, T, installed).
+fn distance_check(
+    d: &Device,
+    machine: &Machine,
+    (device, approach, height): (standards::Device, Approach, Option<f64>),
+    response: f64,
+    installed: f64,
+    describe: impl Fn(&MinimumDistance, f64, f64) -> String,
+) -> DeviceCheck {
+    let time = response + machine.ram.stopping.time(machine.ram.approach.speed);
+    let quantity = "minimum distance S (ISO 13855)".to_string();
+    let note = if d.state == DeviceState::Active { String::new() } else { format!(" The device is {}.", d.state.name()) };
+    match standards::iso13855(device, time, approach, height) {
+        Ok(s) => DeviceCheck {
+            device: d.name.clone(),
+            passed: installed >= s.distance && d.state != DeviceState::Bypassed && d.state != DeviceState::Muted,
+            quantity,
+            needed: s.distance,
+            installed,
+            detail: describe(&s, time, installed) + &note,
+        },
+        Err(e) => DeviceCheck { device: d.name.clone(), passed: false, quantity, needed: f64::NAN, installed, detail: format!("no ISO 13855 distance: {e}") },
+    }
 }
 
 /// A device's trip.
@@ -307,23 +355,39 @@ pub struct SafetyOutput {
     pub stop: bool,
     /// No closing motion may start (an open interlocked guard).
     pub hold: bool,
+    /// With a working two-hand control: whether it lets the stroke run (both actuators held, or
+    /// released less than its response time ago); it then replaces the pedal.
+    pub two_hand: Option<bool>,
 }
 
-/// The devices at work.
+/// The devices at work on a machine, for a sheet of a thickness.
 pub struct SafetySystem {
     pub devices: Vec<Device>,
+    machine: Machine,
+    thickness: f64,
     /// Per device: a detection waiting for its response time.
     pending: Vec<Option<usize>>,
     /// Per device: interrupted now, and muted now.
     interrupted: Vec<bool>,
     muted: Vec<bool>,
+    /// Per device: when a two-hand control was last held with both hands, s.
+    held_at: Vec<Option<f64>>,
     pub trips: Vec<Trip>,
 }
 
 impl SafetySystem {
-    pub fn new(devices: Vec<Device>) -> Self {
+    pub fn new(devices: Vec<Device>, machine: &Machine, thickness: f64) -> Self {
         let n = devices.len();
-        Self { devices, pending: vec![None; n], interrupted: vec![false; n], muted: vec![false; n], trips: Vec::new() }
+        Self {
+            devices,
+            machine: machine.clone(),
+            thickness,
+            pending: vec![None; n],
+            interrupted: vec![false; n],
+            muted: vec![false; n],
+            held_at: vec![None; n],
+            trips: Vec::new(),
+        }
     }
 
     /// Each device's state now, `name: state` (for events).
@@ -334,6 +398,8 @@ impl SafetySystem {
             .map(|(i, d)| {
                 let now = if d.state == DeviceState::Bypassed {
                     "bypassed"
+                } else if d.state == DeviceState::Muted {
+                    "muted (safe speed only)"
                 } else if self.interrupted[i] {
                     "interrupted"
                 } else if self.muted[i] {
@@ -347,7 +413,8 @@ impl SafetySystem {
     }
 
     /// One step at time `t`: every device against the hands and the sheet as they are now.
-    pub fn step(&mut self, t: f64, machine: &Machine, thickness: f64, ram: &RamController, speed: f64, parts: &HandParts, sides: &Sides) -> SafetyOutput {
+    pub fn step(&mut self, t: f64, ram: &RamController, speed: f64, parts: &HandParts, sides: &Sides) -> SafetyOutput {
+        let (machine, thickness) = (&self.machine, self.thickness);
         let closing = matches!(ram.phase, RamPhase::FastApproach | RamPhase::SlowClosing | RamPhase::Bending);
         let tip = punch_tip_height(machine, ram.state.position);
         let sheet_top = shoulder_height(machine) + thickness;
@@ -393,6 +460,15 @@ impl SafetySystem {
                         }
                     }
                 }
+                DeviceKind::TwoHand(c) => {
+                    if matches!(device.state, DeviceState::Active | DeviceState::Misaligned { .. }) {
+                        if c.held(parts.parts()) == [true, true] {
+                            self.held_at[i] = Some(t);
+                        }
+                        let running = self.held_at[i].is_some_and(|at| t - at <= c.response_time + 1e-12);
+                        output.two_hand = Some(output.two_hand.unwrap_or(true) && running);
+                    }
+                }
                 DeviceKind::Guard { open, .. } => {
                     if *open {
                         output.hold |= device.state != DeviceState::Bypassed;
@@ -403,13 +479,13 @@ impl SafetySystem {
                 }
             }
             self.interrupted[i] = seen.is_some();
-            if device.state == DeviceState::Bypassed {
+            if matches!(device.state, DeviceState::Bypassed | DeviceState::Muted) {
                 continue;
             }
             let response = match &device.kind {
                 DeviceKind::LaserAopd(l) => l.response_time,
                 DeviceKind::LightCurtain(c) => c.response_time,
-                DeviceKind::Guard { .. } => 0.0,
+                DeviceKind::Guard { .. } | DeviceKind::TwoHand(_) => 0.0,
             };
             if let (Some((beam, by)), None) = (seen, self.pending[i]) {
                 self.pending[i] = Some(self.trips.len());

@@ -59,6 +59,9 @@ pub struct OperatorParams {
     /// punch: `None` before the pedal (it is there when the ram starts), or this long after it,
     /// s (it reaches in while the ram closes).
     pub reach_after_pedal: Option<f64>,
+    /// A working two-hand control's actuators (right hand's, left's; world, m): the operator
+    /// runs the stroke with both hands on them instead of the pedal.
+    pub buttons: Option<[Vector3<f64>; 2]>,
 }
 
 /// The name of each hand in the scene.
@@ -84,6 +87,8 @@ const SINK: f64 = 0.006;
 pub const LEAVE_PUNCH_AT: f64 = 0.05;
 /// Each leg of the hand's way round the sheet's front edge, s at speed 1.
 const LEG: f64 = 0.2;
+/// Each of the three legs from the laid sheet to a two-hand control's actuators, s at speed 1.
+const TO_BUTTONS: f64 = 0.3;
 /// The legs of that way.
 const ON_TOP_LEGS: usize = 5;
 /// Each leg of the hands' way round to the part's front edge after a bend, and the push, s at
@@ -301,6 +306,14 @@ impl HandRig {
         Pose::new(pressing_rotation(), Vector3::new(self.x, tip_y + self.pressing_reach, z + self.pressing_depth))
     }
 
+    /// The palm pose that puts the middle fingertip's pulp on an actuator at `button`, palm down,
+    /// pressing it by `press`.
+    fn on_button(&self, button: &Vector3<f64>, press: f64) -> Pose {
+        let mut pose = self.pressing_on(button.y, button.z - press);
+        pose.translation.x += button.x - self.x;
+        pose
+    }
+
     /// The palm pose, palm turned down by `turn` (0–1, a half turn about the fingers' line),
     /// that puts the fingertips at `tip_y` and the lowest pad at height `z` once turned.
     fn turned(&self, tip_y: f64, z: f64, turn: f64) -> Pose {
@@ -443,22 +456,52 @@ impl ScriptedOperator {
                 // A careless operator first puts the other hand on top of the sheet, its
                 // fingertips under the punch, holding it flat; then the pedal.
                 let mut wait = self.params.reaction_time * self.timing;
-                if !careful && self.params.reach_after_pedal.is_none() {
+                if let Some(buttons) = self.params.buttons {
+                    // Both hands to the actuators and on them; the control starts the stroke.
+                    // Down off the sheet (a hand sliding out from under it would drag it off the
+                    // gauges), out past its front edge as it is, and only there turned palm down
+                    // onto the actuators (turning under the sheet, the fingers would sweep it).
+                    let leg = self.duration(TO_BUTTONS);
+                    let k = ((elapsed / leg).floor() as usize).min(2);
+                    let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
+                    held = [0, 1].map(|i| {
+                        let mut low = self.resting[i];
+                        low.translation.z -= 0.04;
+                        let mut clear = low;
+                        clear.translation.y += self.front_edge + 0.12 - (self.resting[i].translation.y - self.rigs[i].reach);
+                        let ways = [self.resting[i], low, clear, self.rigs[i].on_button(&buttons[i], self.thickness)];
+                        blend(&ways[k], &ways[k + 1], s)
+                    });
+                    wait += 3.0 * leg;
+                } else if !careful && self.params.reach_after_pedal.is_none() {
                     held[1] = self.on_top(&self.rigs[1], elapsed, laid_z);
                     wait += ON_TOP_LEGS as f64 * self.duration(LEG);
                 }
                 poses = held;
                 command.run = elapsed >= wait;
-                if command.run {
+                if command.run && self.params.buttons.is_some() && cycle.phase != CyclePhase::Stroke {
+                    // On the actuators, the stroke not started yet.
+                } else if command.run {
                     self.advance(Stage::Stroke, t);
                     self.on_top_left = None;
                     self.on_top_pose = poses[1];
                     self.front_edge = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?.1;
-                    if !careful {
+                    if !careful && self.params.buttons.is_none() {
                         // Hold on to the front flange: the grip relative to it, followed from now on.
                         let front = self.front_flange(sim)?;
                         self.ride = Some([0, 1].map(|i| front.inverse().compose(&self.resting[i])));
                     }
+                }
+            }
+            Stage::Stroke if self.params.buttons.is_some() => {
+                // Both hands held on the actuators until the tools have closed.
+                let buttons = self.params.buttons.unwrap_or([Vector3::zeros(); 2]);
+                poses = [0, 1].map(|i| self.rigs[i].on_button(&buttons[i], self.thickness));
+                command.run = true;
+                let closed = matches!(cycle.ram.phase, RamPhase::Decompression | RamPhase::Return | RamPhase::TopDeadCentre);
+                if closed || cycle.phase != CyclePhase::Stroke {
+                    self.withdraw_from = poses;
+                    self.advance(Stage::Withdraw, t);
                 }
             }
             Stage::Stroke => {

@@ -4,7 +4,7 @@
 //! with the file and field.
 
 use crate::device_file::read_devices;
-use crate::devices::{Device, DeviceKind};
+use crate::devices::{Device, DeviceKind, DeviceState};
 use std::path::{Path, PathBuf};
 
 use prehensa_hand::{Hand, Sex, Side};
@@ -256,9 +256,13 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
             let mute = match &d.kind {
                 DeviceKind::LaserAopd(l) => l.mute_above_sheet,
                 DeviceKind::LightCurtain(c) => c.mute_above_sheet,
-                DeviceKind::Guard { .. } => 0.0,
+                DeviceKind::Guard { .. } | DeviceKind::TwoHand(_) => 0.0,
             };
             m.ram.speed_change_above_sheet = m.ram.speed_change_above_sheet.max(mute);
+            if d.state == DeviceState::Muted {
+                // Field off: the tools close at safe speed from top dead centre.
+                m.ram.speed_change_above_sheet = m.ram.stroke;
+            }
         }
     }
     r.finish(file, WHAT)?;
@@ -308,7 +312,15 @@ fn read_operator(r: &mut Reader, root: &Table, seed: u64) -> Option<OperatorChoi
         pads: pads?,
         right: right?,
         left: left?,
-        params: OperatorParams { speed: speed?, reaction_time: reaction?, carefulness: carefulness?, seed, leave_punch_at: leave?, reach_after_pedal: reach? },
+        params: OperatorParams {
+            speed: speed?,
+            reaction_time: reaction?,
+            carefulness: carefulness?,
+            seed,
+            leave_punch_at: leave?,
+            reach_after_pedal: reach?,
+            buttons: None,
+        },
         hands_apart: apart?,
     })
 }

@@ -15,7 +15,7 @@ use prehensa_sim::step::StepReport;
 use crate::body_parts::{HandParts, PartId};
 use crate::crush::{CrushEvent, CrushMonitor, EventKind, Gap};
 use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
-use crate::devices::{device_checks, DeviceCheck, SafetySystem, Trip};
+use crate::devices::{device_checks, DeviceCheck, DeviceKind, DeviceState, SafetySystem, Trip};
 use crate::haptic::HapticOperator;
 use crate::operator::{danger_distance, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
 use crate::ram::RamPhase;
@@ -158,17 +158,14 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         HandRig::new(LEFT, scenario.operator.left.build(Side::Left)?, half_apart)?,
     ];
     let device = scenario.haptic.map(|d| d.coupling(part));
+    // A working two-hand control: the operator runs the stroke on its actuators.
+    let mut params = scenario.operator.params.clone();
+    params.buttons = scenario.devices.iter().find_map(|d| match (&d.kind, d.state) {
+        (DeviceKind::TwoHand(c), DeviceState::Active | DeviceState::Misaligned { .. }) => Some(c.buttons),
+        _ => None,
+    });
     let mut operator: Box<dyn Operator> = match &device {
-        None => Box::new(ScriptedOperator::new(
-            scenario.operator.params.clone(),
-            rigs,
-            part.multibody(SHEET)?,
-            zs,
-            part.thickness,
-            part.depth,
-            -first.gauge_x,
-            0.5 * machine.die.width,
-        )),
+        None => Box::new(ScriptedOperator::new(params, rigs, part.multibody(SHEET)?, zs, part.thickness, part.depth, -first.gauge_x, 0.5 * machine.die.width)),
         Some(coupling) => Box::new(HapticOperator::new(scenario.operator.params.clone(), rigs, part, coupling.clone(), zs, -first.gauge_x)?),
     };
     let mut sc = scene(machine, part, operator.sheet_start(), device, (first.gauge_x, first.gauge_r), scenario.timestep)?;
@@ -215,7 +212,7 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
     let mut parts = HandParts::new(&sim, &[RIGHT, LEFT])?;
     let mut sides = Sides::new(&sim)?;
     let mut crush = CrushMonitor::new(&parts);
-    let mut safety = SafetySystem::new(scenario.devices.clone());
+    let mut safety = SafetySystem::new(scenario.devices.clone(), machine, part.thickness);
     let mut ram_speed = 0.0;
     let half_width = punch_half_width(&machine.punch);
     let half_length = 0.5 * machine.frame.working_length;
@@ -232,16 +229,19 @@ pub fn run_trial(scenario: &Scenario, mut progress: impl FnMut(&Progress)) -> Re
         let t = sim.time();
         let step_start = Instant::now();
         let command = operator.step(t, &cycle, &mut sim, &report)?;
-        if command.run && cycle.phase == CyclePhase::Ready {
-            // The pedal: where the part meets the gauges (what of it lies low at the back).
+
+        let travel_before = cycle.ram.state.position;
+        let guard = safety.step(t, &cycle.ram, ram_speed, &parts, &sides);
+        let ready = cycle.phase == CyclePhase::Ready;
+        cycle.step(&mut sim, command, guard, &mut report)?;
+        if ready && cycle.phase == CyclePhase::Stroke {
+            // The stroke started (the pedal, or a two-hand control): where the part met the
+            // gauges (what of it lies low at the back).
             let (back, _) = sheet_extent(&sim, cycle.sheet_chain(), |p| p.z < zs + machine.back_gauge.finger_size[2])?;
             let error = (back + scenario.programme[cycle.bend].gauge_x).abs();
             result.placement_error.get_or_insert(error);
             result.placement_errors.push(error);
         }
-        let travel_before = cycle.ram.state.position;
-        let guard = safety.step(t, machine, part.thickness, &cycle.ram, ram_speed, &parts, &sides);
-        cycle.step(&mut sim, command, guard, &mut report)?;
         ram_speed = (cycle.ram.state.position - travel_before) / scenario.timestep;
         parts.update(&sim)?;
         sides.update(&sim, scenario.timestep);

@@ -5,6 +5,7 @@
 use nalgebra::Vector3;
 use prehensa_hand::simulation::Simulation;
 use prehensa_press::cycle::{Bend, BendingCycle, CyclePhase, OperatorCommand};
+use prehensa_press::devices::SafetyOutput;
 use prehensa_press::machine_file::default_machine;
 use prehensa_press::sheet::Part;
 use prehensa_press::workstation::{scene, shoulder_height, SHEET};
@@ -26,7 +27,7 @@ fn one_bend_reaches_its_angle_on_the_die() {
     let mut highest_front: f64 = 0.0;
     let mut lowest_root = f64::INFINITY;
     for _ in 0..8000 {
-        cycle.step(&mut sim, OperatorCommand { run: true, ..Default::default() }, &mut report).unwrap();
+        cycle.step(&mut sim, OperatorCommand { run: true, ..Default::default() }, SafetyOutput::default(), &mut report).unwrap();
         assert!(report.fallbacks.is_empty(), "{:?}", report.fallbacks);
         let (root, q, _) = sim.articulated_state(SHEET).unwrap();
         lowest_root = lowest_root.min(root.translation.z);
@@ -62,7 +63,7 @@ fn a_sheet_off_the_gauges_stops_the_stroke_as_misplaced() {
     let mut report = StepReport::default();
     let mut deepest = f64::NEG_INFINITY;
     for _ in 0..8000 {
-        cycle.step(&mut sim, OperatorCommand { run: true, ..Default::default() }, &mut report).unwrap();
+        cycle.step(&mut sim, OperatorCommand { run: true, ..Default::default() }, SafetyOutput::default(), &mut report).unwrap();
         assert!(report.fallbacks.is_empty(), "{:?}", report.fallbacks);
         deepest = deepest.max(cycle.punch_depth());
         if cycle.misplaced_bends > 0 && cycle.phase == CyclePhase::Ready {

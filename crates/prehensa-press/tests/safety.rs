@@ -283,3 +283,42 @@ fn a_device_sees_its_own_kind() {
     assert!(l.beams.iter().all(|b| (b.below_tip - overrun - 0.002).abs() < 1e-9));
     assert!(s.machine.ram.speed_change_above_sheet >= l.mute_above_sheet - 1e-12);
 }
+
+#[test]
+fn with_a_two_hand_control_both_hands_are_on_its_actuators_for_the_stroke() {
+    let t = run(&scenario("careless-two-hand.toml"));
+    assert!(t.device_checks[0].passed, "{:?}", t.device_checks);
+    assert!(t.events.is_empty() && t.trips.is_empty(), "{:?} {:?}", t.events, t.trips);
+    assert!(t.smallest_fingertip_distance() > 0.005, "the careless hands never reach the zone");
+    let b = &t.bends[0];
+    assert!(b.finished_at.is_finite() && (b.reached_angle - b.programmed_angle).abs().to_degrees() < 1.0, "{b:?}");
+}
+
+#[test]
+fn a_two_hand_actuator_is_held_only_by_its_own_hand_on_it() {
+    let s = scenario("careless-two-hand.toml");
+    let DeviceKind::TwoHand(control) = &s.devices[0].kind else { panic!() };
+    let right = hand_parts(Sex::Male, 50.0);
+    let mut left = hand_parts(Sex::Male, 50.0);
+    for p in &mut left {
+        p.id.hand = 1;
+    }
+    // Each middle fingertip pushed onto its actuator from the operator's side.
+    let on = |parts: &[PlacedPart], button: &Vector3<f64>| pushed(parts, *button + Vector3::new(0.0, 0.0, 0.005));
+    let away = |parts: &[PlacedPart], button: &Vector3<f64>| pushed(parts, *button + Vector3::new(0.0, 0.2, 0.1));
+    let both: Vec<_> = on(&right, &control.buttons[0]).into_iter().chain(on(&left, &control.buttons[1])).collect();
+    assert_eq!(control.held(&both), [true, true]);
+    let one: Vec<_> = on(&right, &control.buttons[0]).into_iter().chain(away(&left, &control.buttons[1])).collect();
+    assert_eq!(control.held(&one), [true, false], "a released actuator stops the stroke");
+    // The right hand on the left actuator does not hold it.
+    let crossed: Vec<_> = on(&right, &control.buttons[1]).into_iter().chain(away(&left, &control.buttons[0])).collect();
+    assert_eq!(control.held(&crossed), [false, false]);
+}
+
+#[test]
+fn a_muted_aopd_never_trips_and_the_tools_close_at_safe_speed_all_the_way() {
+    let t = run(&edited("careless-laser-guarded.toml", &[("response_ms = 5", "response_ms = 5\nstate = \"muted\"")]));
+    assert!(t.trips.is_empty());
+    assert!(t.timeline.iter().all(|s| s.ram_speed <= 0.0105), "faster than safe speed");
+    assert!(t.timeline.iter().any(|s| s.ram_speed > 0.009), "the ram closes");
+}
