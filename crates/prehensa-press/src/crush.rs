@@ -220,8 +220,8 @@ impl CrushMonitor {
         points[..n]
             .iter()
             .filter_map(|p| {
-                let near_a = a.nearest(p).filter(|n| n.distance <= reach)?;
-                let near_b = b.nearest_facing(p, &near_a.normal, OPPOSED).filter(|n| n.distance <= reach)?;
+                let near_a = a.nearest(p, reach)?;
+                let near_b = b.nearest_facing(p, &near_a.normal, OPPOSED, reach)?;
                 Some((near_a.distance + near_b.distance, near_a.approach + near_b.approach))
             })
             .min_by(|x, y| x.0.total_cmp(&y.0))

@@ -5,7 +5,9 @@
 use nalgebra::Vector3;
 use prehensa_hand::simulation::WORLD;
 use prehensa_hand::simulation::{Simulation, SimulationError};
+use prehensa_sim::collision::narrow::shape_bounds;
 use prehensa_sim::collision::sdf::signed_distance_placed;
+use prehensa_sim::collision::volumes::Aabb;
 use prehensa_sim::kinematics::{forward_kinematics_into, KinematicsState};
 use prehensa_sim::{MultiBody, Pose, Shape};
 
@@ -38,8 +40,9 @@ struct Source {
     kinematics: KinematicsState,
     /// (body, shape, pose in the body frame) of the shapes that belong to this side.
     local: Vec<(usize, Shape, Pose)>,
-    /// Their world poses after the last update, and before it.
+    /// Their world poses after the last update, their world boxes, and the poses before it.
     placed: Vec<Pose>,
+    bounds: Vec<Aabb>,
     previous: Vec<Pose>,
     /// The time between the two, s (0 before the second update).
     h: f64,
@@ -58,15 +61,19 @@ impl Side {
         }
     }
 
-    /// The nearest surface of this side to `p`.
-    pub fn nearest(&self, p: &Vector3<f64>) -> Option<Nearest> {
-        self.sources.iter().flat_map(|s| s.distances(p)).min_by(|a, b| a.distance.total_cmp(&b.distance))
+    /// The nearest surface of this side to `p`, if one is within `limit`.
+    pub fn nearest(&self, p: &Vector3<f64>, limit: f64) -> Option<Nearest> {
+        self.sources.iter().flat_map(|s| s.distances(p, limit)).filter(|n| n.distance <= limit).min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
-    /// The nearest of this side's surfaces that faces `p` from the direction opposite `normal`
-    /// (the cosine between its outward normal and `normal` below `cos_limit`).
-    pub fn nearest_facing(&self, p: &Vector3<f64>, normal: &Vector3<f64>, cos_limit: f64) -> Option<Nearest> {
-        self.sources.iter().flat_map(|s| s.distances(p)).filter(|n| n.normal.dot(normal) < cos_limit).min_by(|a, b| a.distance.total_cmp(&b.distance))
+    /// The nearest of this side's surfaces within `limit` of `p` that faces it from the direction
+    /// opposite `normal` (the cosine between its outward normal and `normal` below `cos_limit`).
+    pub fn nearest_facing(&self, p: &Vector3<f64>, normal: &Vector3<f64>, cos_limit: f64, limit: f64) -> Option<Nearest> {
+        self.sources
+            .iter()
+            .flat_map(|s| s.distances(p, limit))
+            .filter(|n| n.distance <= limit && n.normal.dot(normal) < cos_limit)
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
     /// Whether the segment `p0 p1` passes through one of this side's boxes (the sheet's
@@ -93,7 +100,8 @@ impl Source {
             .collect();
         let kinematics = KinematicsState::new(&body);
         let placed = vec![Pose::identity(); local.len()];
-        Ok(Self { articulation: i, body, kinematics, local, previous: placed.clone(), placed, h: 0.0 })
+        let bounds = vec![Aabb { min: Vector3::zeros(), max: Vector3::zeros() }; local.len()];
+        Ok(Self { articulation: i, body, kinematics, local, previous: placed.clone(), placed, bounds, h: 0.0 })
     }
 
     fn update(&mut self, sim: &Simulation, h: f64) {
@@ -103,13 +111,16 @@ impl Source {
         forward_kinematics_into(&self.body, &st.q, &mut self.kinematics);
         for (k, (b, _, pose)) in self.local.iter().enumerate() {
             self.placed[k] = st.base_pose.compose(&self.kinematics.poses[*b]).compose(pose);
+            self.bounds[k] = shape_bounds(&self.local[k].1, &self.placed[k]);
         }
     }
 
     /// Each shape's signed distance and outward normal at `p`, and how fast its surface there
-    /// moves towards `p`, m/s (from its last two placements).
-    fn distances<'a>(&'a self, p: &'a Vector3<f64>) -> impl Iterator<Item = Nearest> + 'a {
-        self.local.iter().zip(&self.placed).zip(&self.previous).map(move |(((_, shape, _), pose), before)| {
+    /// moves towards `p`, m/s (from its last two placements) — for the shapes whose box is
+    /// within `limit` of `p` (the others are not measured).
+    fn distances<'a>(&'a self, p: &'a Vector3<f64>, limit: f64) -> impl Iterator<Item = Nearest> + 'a {
+        let near = self.bounds.iter().map(move |b| b.distance_to(p) <= limit);
+        self.local.iter().zip(&self.placed).zip(&self.previous).zip(near).filter(|(_, near)| *near).map(move |((((_, shape, _), pose), before), _)| {
             let (distance, normal) = signed_distance_placed(shape, pose, p);
             let surface = p - normal * distance;
             let approach = if self.h > 0.0 { (surface - before.transform_point(&pose.inverse().transform_point(&surface))).dot(&normal) / self.h } else { 0.0 };
