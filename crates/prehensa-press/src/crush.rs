@@ -152,7 +152,6 @@ impl CrushMonitor {
     }
 
     /// One step: every part against every gap at time `t`, with that step's contacts; `devices` is called for the devices' states when an event begins.
-    #[allow(clippy::too_many_arguments)]
     pub fn step(&mut self, t: f64, parts: &HandParts, sides: &Sides, report: &StepReport, ram_travel: f64, devices: impl Fn() -> Vec<String>) {
         for (g, gap) in Gap::ALL.iter().enumerate() {
             let (a, b) = gap.sides(sides);

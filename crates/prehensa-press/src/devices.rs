@@ -30,7 +30,7 @@
 
 use nalgebra::Vector3;
 
-use crate::body_parts::{HandParts, PartShape, PlacedPart};
+use crate::body_parts::{segment_distance, HandParts, PartShape, PlacedPart};
 use crate::machine::Machine;
 use crate::ram::{RamController, RamPhase};
 use crate::sides::Sides;
@@ -168,18 +168,11 @@ impl TwoHandControl {
     pub fn held(&self, parts: &[PlacedPart]) -> [bool; 2] {
         [0, 1].map(|h| {
             parts.iter().filter(|p| p.id.hand == h).any(|p| match p.shape {
-                PartShape::Capsule { a, b, radius, .. } => point_segment_distance(&self.buttons[h], &a, &b) <= radius + self.reach,
+                PartShape::Capsule { a, b, radius, .. } => segment_distance(&self.buttons[h], &self.buttons[h], &a, &b) <= radius + self.reach,
                 PartShape::Box { .. } => false,
             })
         })
     }
-}
-
-/// The distance from `p` to the segment `a b`, m.
-fn point_segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    let d = b - a;
-    let s = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    (p - (a + d * s)).norm()
 }
 
 /// Where a guard is.
