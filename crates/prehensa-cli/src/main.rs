@@ -12,6 +12,7 @@ mod plot;
 mod press;
 mod risk_plot;
 mod run;
+mod serve;
 mod stability;
 mod standards;
 mod trial_report;
@@ -37,6 +38,8 @@ enum Command {
     Export(export::ExportArgs),
     /// Run a press-brake scenario (the bundled default without one) and write its summary and report.
     Run(run::RunArgs),
+    /// The live viewer: the scenario in real time, its page and a WebSocket stream on 127.0.0.1.
+    Serve(serve::ServeArgs),
     /// The hand pipeline end to end (models, anthropometry, tracking, pinch, grasp, exports) and its report.
     Foundation(foundation::FoundationArgs),
     /// Print the thesis's gain table (Table III.4) for a sampling period and mass.
@@ -81,6 +84,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Export(args) => export::run(args),
         Command::Run(args) => run::run(args),
+        Command::Serve(args) => serve::serve(args),
         Command::Foundation(args) => foundation::run(args),
         Command::Gains(args) => stability::gains(args),
         Command::Stability(args) => stability::stability(args),

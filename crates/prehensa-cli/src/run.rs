@@ -71,25 +71,31 @@ pub fn bundled_scenario() -> Result<Scenario> {
     Ok(parse_scenario(DEFAULT_SCENARIO, "scenarios/careful-three-bends.toml (bundled)", Path::new("scenarios"))?)
 }
 
+/// The scenario a command line names: a file, or `db:NAME` for a stored work situation; a file
+/// naming database entries (its `[database]` table) is resolved through `db` first.
+pub fn scenario_from_arg(arg: &Path, db: &DbArg) -> Result<Scenario> {
+    Ok(match stored_scenario(db, &arg.to_string_lossy())? {
+        Some(text) => parse_scenario(&text, &arg.to_string_lossy(), Path::new("."))?,
+        None => {
+            let text = std::fs::read_to_string(arg).with_context(|| format!("reading the scenario {}", arg.display()))?;
+            // Resolved through the database only when it names entries (a `database` table).
+            let names_entries = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("database"));
+            if names_entries {
+                let file = arg.display().to_string();
+                let resolved = db.open()?.resolve(&text, &file)?;
+                parse_scenario(&resolved, &file, arg.parent().unwrap_or(Path::new(".")))?
+            } else {
+                load_scenario(arg)?
+            }
+        }
+    })
+}
+
 pub fn run(args: RunArgs) -> Result<()> {
     // A scenario may name work-situation entries in the database (its `[database]` table), or
     // be one (`db:NAME`): resolved into one self-contained text before it is read.
     let scenario = match &args.scenario {
-        Some(arg) => match stored_scenario(&args.db, &arg.to_string_lossy())? {
-            Some(text) => parse_scenario(&text, &arg.to_string_lossy(), Path::new("."))?,
-            None => {
-                let text = std::fs::read_to_string(arg).with_context(|| format!("reading the scenario {}", arg.display()))?;
-                // Resolved through the database only when it names entries (a `database` table).
-                let names_entries = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("database"));
-                if names_entries {
-                    let file = arg.display().to_string();
-                    let resolved = args.db.open()?.resolve(&text, &file)?;
-                    parse_scenario(&resolved, &file, arg.parent().unwrap_or(Path::new(".")))?
-                } else {
-                    load_scenario(arg)?
-                }
-            }
-        },
+        Some(arg) => scenario_from_arg(arg, &args.db)?,
         None => bundled_scenario()?,
     };
     // The database opened before the run: a read-only or locked file stops here, not after it.

@@ -90,6 +90,15 @@ pub struct LaserBeam {
     pub below_tip: f64,
 }
 
+impl LaserBeam {
+    /// The beam's axis (its two ends, world frame, m) with the punch tip at height `tip`, along
+    /// a punch `half_length` long each side of the middle, the device shifted by `offset`.
+    pub fn axis(&self, tip: f64, half_length: f64, offset: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let z = tip - self.below_tip;
+        (Vector3::new(-half_length, self.y, z) + offset, Vector3::new(half_length, self.y, z) + offset)
+    }
+}
+
 /// A laser AOPD on the ram.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LaserAopd {
@@ -353,6 +362,21 @@ pub struct SafetyOutput {
     pub two_hand: Option<bool>,
 }
 
+/// One device's beams now (none for a two-hand control or a guard).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeviceBeams {
+    pub device: String,
+    pub kind: &'static str,
+    /// Each beam's two ends, world frame, m.
+    pub axes: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The beams' diameter, m.
+    pub diameter: f64,
+    /// Something crossed a beam this step.
+    pub interrupted: bool,
+    /// Muted this step (the punch close to the sheet).
+    pub muted: bool,
+}
+
 /// The devices at work on a machine, for a sheet of a thickness.
 pub struct SafetySystem {
     pub devices: Vec<Device>,
@@ -405,6 +429,29 @@ impl SafetySystem {
             .collect()
     }
 
+    /// Each device's beams where they are now (a laser's ride with the ram at `travel`) and
+    /// whether they are interrupted or muted this step, for a viewer.
+    pub fn beams(&self, travel: f64) -> Vec<DeviceBeams> {
+        let machine = &self.machine;
+        let tip = punch_tip_height(machine, travel);
+        let half_length = 0.5 * machine.punch.length;
+        self.devices
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                let offset = d.state.offset();
+                let (axes, diameter) = match &d.kind {
+                    DeviceKind::LaserAopd(l) => (l.beams.iter().map(|b| b.axis(tip, half_length, offset)).collect(), l.beam_diameter),
+                    DeviceKind::LightCurtain(c) => {
+                        (c.beams(shoulder_height(machine)).into_iter().map(|(a, b)| (a + offset, b + offset)).collect(), c.beam_diameter)
+                    }
+                    DeviceKind::TwoHand(_) | DeviceKind::Guard { .. } => (Vec::new(), 0.0),
+                };
+                DeviceBeams { device: d.name.clone(), kind: d.type_name(), axes, diameter, interrupted: self.interrupted[i], muted: self.muted[i] }
+            })
+            .collect()
+    }
+
     /// One step at time `t`: every device against the hands and the sheet as they are now.
     pub fn step(&mut self, t: f64, ram: &RamController, speed: f64, parts: &HandParts, sides: &Sides) -> SafetyOutput {
         let (machine, thickness) = (&self.machine, self.thickness);
@@ -432,8 +479,7 @@ impl SafetySystem {
                                 if l.back_gauge_mode && beam.name == "rear" && above_sheet <= l.mute_above_sheet + BACK_GAUGE_MODE_MUTE {
                                     continue;
                                 }
-                                let a = Vector3::new(-half_length, beam.y, tip - beam.below_tip) + offset;
-                                let b = Vector3::new(half_length, beam.y, tip - beam.below_tip) + offset;
+                                let (a, b) = beam.axis(tip, half_length, offset);
                                 if let Some(by) = broken_by(&a, &b, l.beam_diameter, parts, sides) {
                                     seen = Some((format!("{} beam", beam.name), by));
                                     break;

@@ -26,7 +26,7 @@ use crate::ram::RamPhase;
 use crate::risk::{hrn_band, DangerZone, RamHazard, RiskMonitor, RiskSample};
 use crate::scenario::Scenario;
 use crate::sides::Sides;
-pub use crate::trial_summary::{summary_json, verdict};
+pub use crate::trial_summary::{event_json, summary_json, trip_json, verdict};
 use crate::workstation::{punch_half_width, punch_tip_height, scene, sheet_extent, shoulder_height, WorkstationError, SHEET};
 
 /// The fingers, in the order of `fingertip_positions`.
@@ -456,6 +456,27 @@ impl<'s> Trial<'s> {
     /// The bending cycle (the ram, the gauges, the bends so far).
     pub fn cycle(&self) -> &BendingCycle {
         &self.cycle
+    }
+
+    /// The protective devices (their beams and states, for a viewer).
+    pub fn safety(&self) -> &SafetySystem {
+        &self.safety
+    }
+
+    /// The danger zone under the punch: its half width across the bed and half length along
+    /// it, and the die's shoulder plane, m (world frame, centred on the punch line).
+    pub fn danger_zone(&self) -> (f64, f64, f64) {
+        (self.zone_half_width, self.zone_half_length, self.shoulder)
+    }
+
+    /// The scenario being run.
+    pub fn scenario(&self) -> &Scenario {
+        self.scenario
+    }
+
+    /// The hazardous events and injuries so far (those still on have `ended_at: None`).
+    pub fn events(&self) -> &[CrushEvent] {
+        &self.crush.events
     }
 
     /// The last physics step's report (contacts, forces, solver).

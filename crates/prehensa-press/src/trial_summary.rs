@@ -2,7 +2,8 @@
 //! the bends, the closest approaches, the devices with their checks, the trips, the events, the
 //! risk index, and the verdict in one sentence.
 
-use crate::crush::EventKind;
+use crate::crush::{CrushEvent, EventKind};
+use crate::devices::Trip;
 use crate::risk::{hrn_band, HRN_BANDS};
 use crate::scenario::Scenario;
 use crate::trial::{RiskRecord, TrialResult, FINGERS};
@@ -162,12 +163,12 @@ fn devices_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Value 
 
 /// The devices' trips, for the summary.
 fn trips_json(result: &TrialResult) -> serde_json::Value {
-    use serde_json::json;
-    result
-        .trips
-        .iter()
-        .map(|t| {
-            json!({
+    result.trips.iter().map(trip_json).collect::<Vec<_>>().into()
+}
+
+/// One protective device's trip, as in the summary (docs/trial-summary.md).
+pub fn trip_json(t: &Trip) -> serde_json::Value {
+    serde_json::json!({
                 "device": t.device,
                 "beam": t.beam,
                 "by": t.by,
@@ -178,20 +179,17 @@ fn trips_json(result: &TrialResult) -> serde_json::Value {
                 "stopped_travel_mm": t.stopped_travel.map(|x| x * 1e3),
                 "stopped_s": t.stopped_at,
                 "overrun_mm": t.stopped_travel.map(|x| (x - t.ram_travel) * 1e3),
-            })
-        })
-        .collect::<Vec<_>>()
-        .into()
+    })
 }
 
 /// The hazardous events and injuries, for the summary.
 fn events_json(result: &TrialResult) -> serde_json::Value {
-    use serde_json::json;
-    result
-        .events
-        .iter()
-        .map(|e| {
-            json!({
+    result.events.iter().map(event_json).collect::<Vec<_>>().into()
+}
+
+/// One hazardous event or injury, as in the summary (docs/trial-summary.md).
+pub fn event_json(e: &CrushEvent) -> serde_json::Value {
+    serde_json::json!({
                 "kind": if e.kind == EventKind::Injury { "injury" } else { "hazard" },
                 "side": e.part.side,
                 "finger": e.part.finger.map(|f| f.name()),
@@ -208,10 +206,7 @@ fn events_json(result: &TrialResult) -> serde_json::Value {
                 "pinch_force_n": e.pinch_force,
                 "ram_travel_mm": e.ram_travel * 1e3,
                 "devices": e.devices,
-            })
-        })
-        .collect::<Vec<_>>()
-        .into()
+    })
 }
 
 /// The trial's outcome in one sentence.

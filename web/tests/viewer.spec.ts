@@ -1,0 +1,251 @@
+// The live viewer against a real `prehensa serve`, in Debian's Chromium: the page, the canvas,
+// the gauges against the server's numbers, pause / restart, the keyboard hand, another
+// scenario, malformed messages, several viewers at once, and a stored trial replayed.
+import { expect, test, type Page } from '@playwright/test';
+import { readFileSync, mkdirSync } from 'node:fs';
+import path from 'node:path';
+import { ARTIFACTS, runToEnd, startServer, tempDb, type Server } from './server';
+
+mkdirSync(ARTIFACTS, { recursive: true });
+
+type Viewer = {
+  frames: number;
+  sceneId: number;
+  lastError: string;
+  press: { t?: number; phase?: string; playing?: boolean; finished?: boolean; ram?: { travel_mm: number; speed_mm_s: number }; risk?: Record<string, number | string> };
+  events: { kind: string; body_part: string; side: string; finger: string | null; gap: string; started_s: number; ended_s: number | null }[];
+  trips: { device: string; detected_s: number }[];
+  eventsFinal: boolean;
+  rightPalm: number[];
+  keysSent: number;
+  sceneStart: number;
+  sceneStartRam: number;
+};
+
+const viewer = (page: Page) => page.evaluate(() => (window as unknown as { prehensaViewer: Viewer }).prehensaViewer);
+
+/** Opens the page and fails on any console error or uncaught exception. */
+async function open(page: Page, server: Server): Promise<string[]> {
+  const errors: string[] = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(m.text());
+  });
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.goto(server.url + '/');
+  await expect.poll(async () => (await viewer(page)).frames, { timeout: 60_000 }).toBeGreaterThan(5);
+  return errors;
+}
+
+/** Pixel statistics of a screenshot (decoded in the page): distinct colours and the spread of brightness. */
+async function screenshotStats(page: Page, name: string): Promise<{ colours: number; spread: number; drawn: number }> {
+  const png = await page.screenshot({ path: path.join(ARTIFACTS, `${name}.png`) });
+  return page.evaluate(async (data) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${data}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width;
+    c.height = img.height;
+    const g = c.getContext('2d')!;
+    g.drawImage(img, 0, 0);
+    // The 3-D view only (the left part of the page, below the header).
+    const view = document.getElementById('view')!.getBoundingClientRect();
+    const px = g.getImageData(view.left, view.top, view.width, view.height).data;
+    const colours = new Map<number, number>();
+    let sum = 0;
+    let sum2 = 0;
+    const n = px.length / 4;
+    for (let i = 0; i < px.length; i += 4) {
+      const key = (px[i] >> 3) * 1024 + (px[i + 1] >> 3) * 32 + (px[i + 2] >> 3);
+      colours.set(key, (colours.get(key) ?? 0) + 1);
+      const y = 0.299 * px[i] + 0.587 * px[i + 1] + 0.114 * px[i + 2];
+      sum += y;
+      sum2 += y * y;
+    }
+    // The share of the view not in its most common colour (the background).
+    const background = Math.max(...colours.values());
+    return { colours: colours.size, spread: Math.sqrt(sum2 / n - (sum / n) ** 2), drawn: 1 - background / n };
+  }, png.toString('base64'));
+}
+
+async function apiState(server: Server) {
+  return (await (await fetch(server.url + '/api/state')).json()) as { scene_id: number; t: number; press: Viewer['press'] };
+}
+
+test.describe('the live viewer', () => {
+  let server: Server;
+  test.beforeAll(async () => {
+    server = await startServer(['scenarios/careful-single-bend.toml']);
+  });
+  test.afterAll(async () => {
+    await server?.stop();
+  });
+
+  test('loads without console errors and draws the workshop', async ({ page }) => {
+    const errors = await open(page, server);
+    await page.waitForTimeout(1500);
+    for (const camera of ['operator', 'side', 'top']) {
+      await page.selectOption('#camera', camera);
+      await page.waitForTimeout(300);
+      const stats = await screenshotStats(page, `viewer-${camera}`);
+      expect(stats.colours, `${camera}: distinct colours`).toBeGreaterThan(40);
+      expect(stats.spread, `${camera}: brightness spread`).toBeGreaterThan(10);
+      // A blank canvas is its background and the floor grid: a few per cent.
+      expect(stats.drawn, `${camera}: share of the view drawn over the background`).toBeGreaterThan(0.15);
+    }
+    expect(errors).toEqual([]);
+  });
+
+  test('the gauges show the server’s numbers', async ({ page }) => {
+    await open(page, server);
+    await page.click('#restart');
+    await expect.poll(async () => (await viewer(page)).press.t ?? 0).toBeGreaterThan(1.2);
+    await page.click('#pause');
+    await expect.poll(async () => (await viewer(page)).press.playing).toBe(false);
+    await page.waitForTimeout(500);
+    const state = await apiState(server);
+    const shown = await viewer(page);
+    expect(shown.press.t).toBe(state.press.t);
+    for (const key of ['r', 'm', 'e', 'p']) {
+      const value = Number(await page.getAttribute(`#gauge-${key}-value`, 'data-value'));
+      expect(value, key).toBe(state.press.risk?.[key]);
+      await expect(page.locator(`#gauge-${key}-band`)).toHaveText(String(state.press.risk?.[`${key}_band`]));
+    }
+    await expect(page.locator('#phase')).toHaveText(String(state.press.phase));
+    await page.click('#play');
+  });
+
+  test('pause stops the ram and restart resets it', async ({ page }) => {
+    await open(page, server);
+    const previous = (await viewer(page)).sceneId;
+    await page.click('#restart');
+    await expect.poll(async () => (await viewer(page)).sceneId, { timeout: 60_000 }).toBeGreaterThan(previous);
+    // Wait for the stroke: the ram moving down.
+    await expect
+      .poll(async () => {
+        const p = (await apiState(server)).press;
+        return !p.finished && (p.ram?.speed_mm_s ?? 0) > 0 && (p.ram?.travel_mm ?? 0) > 5;
+      }, { timeout: 90_000, intervals: [50] })
+      .toBe(true);
+    await page.click('#pause');
+    await expect.poll(async () => (await viewer(page)).press.playing).toBe(false);
+    const first = (await apiState(server)).press;
+    expect(first.finished, `paused at ${first.t} s in ${first.phase}`).toBe(false);
+    await page.waitForTimeout(1000);
+    const later = (await apiState(server)).press;
+    expect(later.ram?.travel_mm).toBe(first.ram?.travel_mm);
+    expect(later.t).toBe(first.t);
+    await screenshotStats(page, 'viewer-paused-in-stroke');
+    // One step moves the simulation by one time step only.
+    await page.click('#step');
+    await expect.poll(async () => (await apiState(server)).press.t).toBeCloseTo((first.t ?? 0) + 0.001, 6);
+    const before = (await viewer(page)).sceneId;
+    await page.click('#restart');
+    await expect.poll(async () => (await viewer(page)).sceneId).toBeGreaterThan(before);
+    // The new trial's first frame is at its start, the ram at the top.
+    const reset = await viewer(page);
+    expect(reset.sceneStart).toBeLessThan(0.1);
+    expect(reset.sceneStartRam).toBe(0);
+  });
+
+  test('malformed messages get an error frame and the server keeps serving', async ({ page }) => {
+    await open(page, server);
+    const replies = await page.evaluate(async () => {
+      const ws = new WebSocket(`ws://${location.host}/ws`);
+      const errors: string[] = [];
+      ws.onmessage = (e) => {
+        const m = JSON.parse(e.data);
+        if (m.type === 'error') errors.push(m.message);
+      };
+      await new Promise((r) => (ws.onopen = r));
+      for (const bad of ['{', '{"type":"fly"}', '{"type":"speed","value":"fast"}', '{"type":"scenario","name":"../../x"}', '{"type":"xr_hand","hand":"left","joints":[1]}']) ws.send(bad);
+      ws.send(new Uint8Array([1, 2, 3]));
+      await new Promise((r) => setTimeout(r, 1500));
+      ws.close();
+      return errors;
+    });
+    expect(replies.length).toBe(6);
+    expect(replies[0]).toContain('not JSON');
+    expect(replies[1]).toContain("'fly'");
+    expect(replies[2]).toContain("field 'value'");
+    const before = (await viewer(page)).frames;
+    await expect.poll(async () => (await viewer(page)).frames).toBeGreaterThan(before + 10);
+    expect((await apiState(server)).scene_id).toBeGreaterThan(0);
+  });
+
+  test('several viewers at once all receive frames', async ({ browser }) => {
+    const pages = await Promise.all([0, 1, 2].map(() => browser.newPage()));
+    await Promise.all(pages.map((p) => open(p, server)));
+    const counts = await Promise.all(pages.map(async (p) => (await viewer(p)).frames));
+    await pages[0].waitForTimeout(2000);
+    const later = await Promise.all(pages.map(async (p) => (await viewer(p)).frames));
+    // Each draws as fast as it can (a software renderer here: a few frames a second each).
+    later.forEach((n, k) => expect(n, `viewer ${k}`).toBeGreaterThan(counts[k] + 3));
+    await Promise.all(pages.map((p) => p.close()));
+  });
+
+  test('the keyboard drives a hand', async ({ page }) => {
+    await open(page, server);
+    await page.selectOption('#drive', 'browser');
+    await expect(page.locator('#keys-help')).toBeVisible();
+    // Open the hand (it starts holding the part), then move it along the bed.
+    await page.keyboard.press('KeyG');
+    await page.waitForTimeout(1000);
+    const start = (await viewer(page)).rightPalm;
+    const t0 = (await apiState(server)).t;
+    await page.keyboard.down('KeyW');
+    await expect.poll(async () => (await apiState(server)).t - t0, { timeout: 60_000 }).toBeGreaterThan(1.0);
+    await page.keyboard.up('KeyW');
+    await page.waitForTimeout(500);
+    const after = await viewer(page);
+    expect(after.keysSent, 'keyboard messages sent').toBeGreaterThan(3);
+    const moved = after.rightPalm;
+    // W moves the palm along the bed (+x) at the keyboard speed (0.25 m/s), not across or up.
+    expect(moved[0] - start[0]).toBeGreaterThan(0.1);
+    expect(Math.abs(moved[1] - start[1])).toBeLessThan(0.05);
+    expect(Math.abs(moved[2] - start[2])).toBeLessThan(0.05);
+    await screenshotStats(page, 'viewer-keyboard-hand');
+    await page.selectOption('#drive', 'scripted');
+  });
+
+  test('another bundled scenario can be chosen', async ({ page }) => {
+    await open(page, server);
+    await page.selectOption('#scenario', 'large-part-two-hands');
+    await expect(page.locator('#scenario-name')).toContainText('large-part-two-hands', { timeout: 60_000 });
+    await page.waitForTimeout(1500);
+    const stats = await screenshotStats(page, 'viewer-large-part');
+    expect(stats.colours).toBeGreaterThan(15);
+    expect(stats.drawn).toBeGreaterThan(0.3);
+  });
+});
+
+test('a replayed stored trial shows the events of its report', async ({ page }) => {
+  test.setTimeout(300_000);
+  const db = tempDb();
+  const out = path.join(ARTIFACTS, 'replayed-trial');
+  await runToEnd(['run', 'scenarios/careless-unguarded-injury.toml', '--db', db, '--out', out, '--quiet']);
+  const summary = JSON.parse(readFileSync(path.join(out, 'summary.json'), 'utf8'));
+  const report = readFileSync(path.join(out, 'report.html'), 'utf8');
+  expect(summary.events.length).toBeGreaterThan(0);
+  const server = await startServer(['--paused'], db);
+  try {
+    await open(page, server);
+    await expect(page.locator('#trial option')).toHaveCount(1);
+    await page.selectOption('#trial', String(summary.trial_id));
+    await page.click('#replay');
+    await expect(page.locator('#scenario-name')).toContainText(`replay of trial ${summary.trial_id}`, { timeout: 60_000 });
+    expect((await viewer(page)).press.t ?? 0).toBeLessThan(0.01);
+    await page.click('#play');
+    await expect.poll(async () => (await viewer(page)).eventsFinal, { timeout: 240_000 }).toBe(true);
+    const shown = await viewer(page);
+    const key = (e: Viewer['events'][number]) => `${e.kind} ${e.side} ${e.finger} ${e.body_part} ${e.gap} ${e.started_s.toFixed(6)} ${e.ended_s?.toFixed(6)}`;
+    expect(shown.events.map(key)).toEqual(summary.events.map(key));
+    expect(shown.trips.map((t) => `${t.device} ${t.detected_s}`)).toEqual(summary.trips.map((t: Viewer['trips'][number]) => `${t.device} ${t.detected_s}`));
+    // The report lists the same events (its table has one row per event).
+    for (const e of summary.events) expect(report).toContain(e.body_part);
+    await expect(page.locator('#events li.injury')).toHaveCount(summary.events.filter((e: { kind: string }) => e.kind === 'injury').length);
+    await screenshotStats(page, 'viewer-replayed-trial');
+  } finally {
+    await server.stop();
+  }
+});
