@@ -64,6 +64,10 @@ export class Workshop {
   private zone = new THREE.Mesh(new THREE.BoxGeometry(1, 1, 1), new THREE.MeshBasicMaterial({ color: 0xef4444, transparent: true, opacity: 0.1, depthWrite: false }));
   private beamGroup = new THREE.Group();
   private zoneSpec: SceneMessage['danger_zone'];
+  /** The articulation the "hand" camera follows, and where its palm was last. */
+  private followed = -1;
+  private followAt: THREE.Vector3 | null = null;
+  private following = false;
   shoulder = 0.9;
 
   constructor(canvas: HTMLCanvasElement) {
@@ -100,6 +104,11 @@ export class Workshop {
   }
 
   setCamera(preset: string): void {
+    this.following = preset === 'hand';
+    if (this.following) {
+      this.followAt = null; // placed at the next frame, close to the palm
+      return;
+    }
     const z = this.shoulder;
     const views: Record<string, [number, number, number]> = { operator: [0.0, 1.0, z + 0.6], side: [1.4, 0.45, z + 0.3], top: [0.0, 0.3, z + 1.8] };
     const [x, y, h] = views[preset] ?? views.operator;
@@ -120,6 +129,8 @@ export class Workshop {
     this.zoneSpec = scene.danger_zone;
     this.shoulder = scene.danger_zone?.shoulder ?? this.shoulder;
     const hands = new Set([scene.hands?.right, scene.hands?.left]);
+    this.followed = scene.world.articulations.findIndex((a) => a.name === scene.hands?.right);
+    this.followAt = null;
     scene.world.articulations.forEach((a) => {
       const isHand = hands.has(a.name);
       const isSheet = a.name.includes('sheet');
@@ -206,9 +217,24 @@ export class Workshop {
       p.mesh.geometry.computeVertexNormals();
       this.paint(change.pad);
     }
+    this.follow();
     this.drawContacts(frame.contacts);
     this.drawZone(frame.press.ram?.punch_tip);
     this.drawBeams(frame.press.beams ?? []);
+  }
+
+  /** The "hand" camera: close to the right palm, moving with it (orbiting still works). */
+  private follow(): void {
+    const palm = this.bodies[this.followed]?.[0];
+    if (!this.following || !palm) return;
+    const at = palm.position.clone();
+    if (!this.followAt) {
+      this.camera.position.copy(at).add(new THREE.Vector3(0.1, 0.22, 0.16));
+    } else {
+      this.camera.position.add(at.clone().sub(this.followAt));
+    }
+    this.controls.target.copy(at);
+    this.followAt = at;
   }
 
   private drawContacts(c: number[]): void {

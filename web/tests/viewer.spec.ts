@@ -84,7 +84,7 @@ test.describe('the live viewer', () => {
   test('loads without console errors and draws the workshop', async ({ page }) => {
     const errors = await open(page, server);
     await page.waitForTimeout(1500);
-    for (const camera of ['operator', 'side', 'top']) {
+    for (const camera of ['operator', 'side', 'top', 'hand']) {
       await page.selectOption('#camera', camera);
       await page.waitForTimeout(300);
       const stats = await screenshotStats(page, `viewer-${camera}`);
@@ -216,6 +216,14 @@ test.describe('the live viewer', () => {
     const stats = await screenshotStats(page, 'viewer-large-part');
     expect(stats.colours).toBeGreaterThan(15);
     expect(stats.drawn).toBeGreaterThan(0.3);
+    // A guarded machine: its laser beams come with the frames and are drawn.
+    await page.selectOption('#scenario', 'careless-laser-guarded');
+    await expect(page.locator('#scenario-name')).toContainText('careless-laser-guarded', { timeout: 60_000 });
+    await expect.poll(async () => ((await viewer(page)).press as { beams?: { axes: number[] }[] }).beams?.[0]?.axes.length ?? 0).toBeGreaterThanOrEqual(6);
+    await page.selectOption('#camera', 'side');
+    await expect.poll(async () => (await viewer(page)).press.t ?? 0, { timeout: 60_000 }).toBeGreaterThan(2.0);
+    await screenshotStats(page, 'viewer-laser-guarded');
+    await page.selectOption('#scenario', 'careful-single-bend');
   });
 });
 

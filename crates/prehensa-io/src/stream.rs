@@ -13,11 +13,24 @@ use prehensa_sim::step::Contact;
 use prehensa_sim::world::{Model, State};
 use serde_json::{json, Value};
 
+/// Positions go out to 0.01 mm, quaternion components to 1e-5, pad displacements to 1 µm and
+/// forces to 1 mN: what a viewer can show, and a frame about half as long as in full `f32`
+/// (JSON prints the shortest decimal that reads back).
+const POSITION_STEP: f64 = 1e-5;
+const QUATERNION_STEP: f64 = 1e-5;
+const DISPLACEMENT_STEP: f64 = 1e-6;
+const FORCE_STEP: f64 = 1e-3;
+
+fn rounded(x: f64, step: f64) -> f32 {
+    ((x / step).round() * step) as f32
+}
+
 /// A pose as `[x, y, z, qx, qy, qz, qw]`.
 pub fn pose_array(pose: &Pose) -> [f32; 7] {
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(pose.rotation));
     let t = pose.translation;
-    [t.x as f32, t.y as f32, t.z as f32, q.i as f32, q.j as f32, q.k as f32, q.w as f32]
+    let (p, r) = (POSITION_STEP, QUATERNION_STEP);
+    [rounded(t.x, p), rounded(t.y, p), rounded(t.z, p), rounded(q.i, r), rounded(q.j, r), rounded(q.k, r), rounded(q.w, r)]
 }
 
 fn flat(points: &[Vector3<f64>]) -> Vec<f32> {
@@ -101,13 +114,15 @@ impl WorldFrame {
         self.pads.resize_with(state.pads.len(), Vec::new);
         for (p, out) in state.pads.iter().zip(&mut self.pads) {
             out.clear();
-            out.extend(p.displacement.iter().map(|d| [d.x as f32, d.y as f32, d.z as f32]));
+            let s = DISPLACEMENT_STEP;
+            out.extend(p.displacement.iter().map(|d| [rounded(d.x, s), rounded(d.y, s), rounded(d.z, s)]));
         }
         self.contacts.clear();
         for c in contacts {
             let f = c.force_vector();
             if f.norm() >= least_force && f.iter().all(|x| x.is_finite()) {
-                self.contacts.push([c.point.x as f32, c.point.y as f32, c.point.z as f32, f.x as f32, f.y as f32, f.z as f32]);
+                let (p, n) = (POSITION_STEP, FORCE_STEP);
+                self.contacts.push([rounded(c.point.x, p), rounded(c.point.y, p), rounded(c.point.z, p), rounded(f.x, n), rounded(f.y, n), rounded(f.z, n)]);
             }
         }
     }
@@ -178,8 +193,11 @@ mod tests {
         let half = std::f32::consts::FRAC_1_SQRT_2;
         assert_eq!(&p[..3], &[1.0, 2.0, 3.0]);
         for (got, want) in p[3..].iter().zip([0.0, 0.0, half, half]) {
-            assert!((got - want).abs() < 1e-6, "{p:?}");
+            assert!((got - want).abs() < 1e-5, "{p:?}");
         }
+        // Short in JSON: 0.01 mm and 1e-5 steps print as such.
+        let text = serde_json::to_string(&pose_array(&Pose::from_translation(Vector3::new(0.123456789, -0.5, 1.0 / 3.0)))).unwrap();
+        assert_eq!(text, "[0.12346,-0.5,0.33333,0.0,0.0,0.0,1.0]");
     }
 
     #[test]

@@ -223,6 +223,75 @@ impl HandDriver for BrowserDriver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use prehensa_hand::retarget::xr_joints;
+    use prehensa_sim::se3::rotation_about_axis;
+
+    /// A WebXR hand made from our own model at a known pose and posture in the workstation,
+    /// taken into the XR space as a headset would report it, comes out of the driver as that
+    /// pose and posture: the space map, the retargeting and the guard in one path.
+    #[test]
+    fn a_webxr_hand_reaches_the_trial_as_the_pose_it_was_made_from() {
+        let hands = [Hand::default_hand(Side::Right), Hand::default_hand(Side::Left)];
+        let origin = Pose::new(rotation_about_axis(&Vector3::z(), 0.3), Vector3::new(0.1, 0.55, -1.05));
+        let mut driver = BrowserDriver::new(hands.clone(), origin);
+        let palm = Pose::new(rotation_about_axis(&Vector3::new(1.0, 2.0, 3.0).normalize(), 0.7), Vector3::new(-0.2, 0.3, 1.0));
+        let q: Vec<f64> = hands[0].joint_limits().iter().map(|(lo, hi)| lo + 0.4 * (hi - lo)).collect();
+        let m = xr_to_workstation();
+        let message: Vec<[f64; 7]> = xr_joints(&hands[0], &palm, &q, XrLayout::WebXr)
+            .unwrap()
+            .iter()
+            .map(|p| {
+                let local = origin.inverse().compose(p);
+                let x = PalmPose::from_pose(&Pose::new(m.transpose() * local.rotation, m.transpose() * local.translation));
+                [x.position[0], x.position[1], x.position[2], x.quaternion[0], x.quaternion[1], x.quaternion[2], x.quaternion[3]]
+            })
+            .collect();
+        driver.xr_hand(Side::Right, &message).unwrap();
+        let (drives, command) = driver.drive(0.0);
+        let got = drives[0].palm.expect("the tracked palm");
+        assert!((got.translation - palm.translation).norm() < 1e-9, "{:?}", got.translation);
+        assert!((got.rotation - palm.rotation).norm() < 1e-9);
+        for (a, b) in drives[0].joints.as_ref().unwrap().iter().zip(&q) {
+            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
+        assert_eq!(drives[1].palm, None, "the untracked hand is left where it is");
+        assert_eq!(command, OperatorCommand::default());
+        // A joint that is not finite is refused and counted; the last good hand stays.
+        let mut bad = message.clone();
+        bad[3][0] = f64::NAN;
+        assert!(driver.xr_hand(Side::Right, &bad).is_err());
+        assert_eq!(driver.counts()["xr_refused"], 1);
+        let (drives, _) = driver.drive(0.001);
+        assert!((drives[0].palm.unwrap().translation - palm.translation).norm() < 1e-9);
+    }
+
+    #[test]
+    fn held_keys_move_the_palm_and_released_ones_stop_it() {
+        let hands = [Hand::default_hand(Side::Right), Hand::default_hand(Side::Left)];
+        let mut driver = BrowserDriver::new(hands.clone(), Pose::identity());
+        let start = Pose::from_translation(Vector3::new(0.0, 0.3, 1.0));
+        let q = vec![0.1; hands[0].joint_limits().len()];
+        driver.start_from([start, start], [q.clone(), q.clone()]);
+        driver.keys(Keys { hand: 0, direction: [1.0, 0.0, -1.0], grip: 0.5, command: OperatorCommand { run: true, ..OperatorCommand::default() } });
+        let _ = driver.drive(0.0);
+        let (drives, command) = driver.drive(0.1);
+        let moved = drives[0].palm.unwrap().translation - start.translation;
+        assert!((moved - Vector3::new(1.0, 0.0, -1.0) * KEY_SPEED * 0.1).norm() < 1e-12, "{moved:?}");
+        assert!(command.run);
+        assert_eq!(drives[1].palm.unwrap().translation, start.translation, "the other hand stays");
+        assert_eq!(drives[0].joints.as_deref(), Some(&q[..]), "grip ½ is the starting posture");
+        // Open: the flexions towards their lower limits, the abductions kept.
+        driver.keys(Keys { hand: 0, direction: [0.0; 3], grip: 0.0, command: OperatorCommand::default() });
+        let (drives, _) = driver.drive(0.2);
+        let names = hands[0].joint_names();
+        for ((name, now), (lo, _)) in names.iter().zip(drives[0].joints.as_ref().unwrap()).zip(hands[0].joint_limits()) {
+            if name.contains("abd") {
+                assert_eq!(*now, 0.1, "{name}");
+            } else {
+                assert!((now - (0.1 + OPENING * (lo - 0.1))).abs() < 1e-12, "{name}");
+            }
+        }
+    }
 
     #[test]
     fn the_xr_space_map_is_a_rotation() {

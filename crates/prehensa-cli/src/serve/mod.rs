@@ -54,6 +54,10 @@ pub struct ServeArgs {
     /// Start paused.
     #[arg(long)]
     paused: bool,
+    /// Sleep through every wait between steps (by default waits under 2 ms are spun: steps
+    /// after a sleep run slower, see docs/viewer.md).
+    #[arg(long)]
+    yield_cpu: bool,
     /// The WebXR space's origin in the workstation, mm (x along the bed, y towards the operator, z up).
     #[arg(long, default_value = "0,550,-1050", value_delimiter = ',', num_args = 3)]
     xr_origin_mm: Vec<f64>,
@@ -93,7 +97,14 @@ pub fn serve(args: ServeArgs) -> Result<()> {
     let (mailbox_in, mailbox) = watch::channel(Published::default());
     // Bounded: a flood of viewer messages is refused (with an error frame), never queued without end.
     let (commands, command_queue) = mpsc::sync_channel::<Command>(1024);
-    let ctx = physics::Context { scenarios_dir: args.scenarios.clone(), db: args.db.clone(), xr_origin, repeat: args.repeat, stats: stats.clone() };
+    let ctx = physics::Context {
+        scenarios_dir: args.scenarios.clone(),
+        db: args.db.clone(),
+        xr_origin,
+        repeat: args.repeat,
+        spin: !args.yield_cpu,
+        stats: stats.clone(),
+    };
     if args.paused {
         let _ = commands.try_send(Command::Pause);
     }
@@ -143,7 +154,7 @@ async fn api_state(State(state): State<AppState>) -> impl IntoResponse {
 }
 
 async fn api_stats(State(state): State<AppState>) -> impl IntoResponse {
-    let stats = state.stats.lock().map(|s| s.json()).unwrap_or_default();
+    let stats = state.stats.lock().map(|s| s.json_with_histogram()).unwrap_or_default();
     Json(stats)
 }
 

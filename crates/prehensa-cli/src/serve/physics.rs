@@ -31,6 +31,8 @@ pub const PUBLISH_RATE: f64 = 60.0;
 pub const LATE_BOUND: f64 = 0.005;
 /// Behind the clock by more than this, the pacing gives up catching up (counted), s.
 const GIVE_UP_BEHIND: f64 = 1.0;
+/// Waits shorter than this are spun (unless the server is told to yield the CPU).
+const SPIN_BELOW: Duration = Duration::from_millis(2);
 /// Contacts carrying less than this are not drawn, N.
 const LEAST_DRAWN_FORCE: f64 = 0.05;
 
@@ -84,7 +86,8 @@ pub struct PhysicsStats {
     pub late: u64,
     /// The latest a step finished after its due time, s.
     pub worst_lateness: f64,
-    /// Lateness histogram: bins of 0.1 ms up to 50 ms, the last one everything above.
+    /// Lateness histogram: bins of 0.1 ms up to 10 ms, then of 1 ms up to 2 s, the last one
+    /// everything above.
     pub lateness_bins: Vec<u64>,
     /// Times the physics fell more than a second behind the clock and re-anchored.
     pub fell_behind: u64,
@@ -96,8 +99,29 @@ pub struct PhysicsStats {
     pub trials_finished: u64,
 }
 
-const BIN: f64 = 1e-4;
-const BINS: usize = 501;
+const FINE_BIN: f64 = 1e-4;
+const FINE_BINS: usize = 100;
+const COARSE_BIN: f64 = 1e-3;
+const BINS: usize = FINE_BINS + 1990 + 1;
+
+/// The histogram bin of a lateness, s.
+fn bin_of(lateness: f64) -> usize {
+    let l = lateness.max(0.0);
+    if l < FINE_BIN * FINE_BINS as f64 {
+        (l / FINE_BIN) as usize
+    } else {
+        (FINE_BINS + ((l - FINE_BIN * FINE_BINS as f64) / COARSE_BIN) as usize).min(BINS - 1)
+    }
+}
+
+/// The upper edge of a histogram bin, s.
+fn bin_upper(bin: usize) -> f64 {
+    if bin < FINE_BINS {
+        (bin + 1) as f64 * FINE_BIN
+    } else {
+        FINE_BIN * FINE_BINS as f64 + (bin + 1 - FINE_BINS) as f64 * COARSE_BIN
+    }
+}
 
 impl PhysicsStats {
     fn record(&mut self, lateness: f64, busy: f64) {
@@ -110,8 +134,7 @@ impl PhysicsStats {
             self.late += 1;
         }
         self.worst_lateness = self.worst_lateness.max(lateness);
-        let bin = ((lateness.max(0.0) / BIN) as usize).min(BINS - 1);
-        self.lateness_bins[bin] += 1;
+        self.lateness_bins[bin_of(lateness)] += 1;
     }
 
     /// The lateness below which a share `q` of the steps finished, s (bin resolution).
@@ -125,10 +148,10 @@ impl PhysicsStats {
         for (k, n) in self.lateness_bins.iter().enumerate() {
             seen += n;
             if seen >= want {
-                return (k + 1) as f64 * BIN;
+                return bin_upper(k);
             }
         }
-        BINS as f64 * BIN
+        bin_upper(BINS - 1)
     }
 
     pub fn json(&self) -> Value {
@@ -138,6 +161,17 @@ impl PhysicsStats {
             "fell_behind": self.fell_behind, "busy_share": if self.paced > 0.0 { self.busy / self.paced } else { 0.0 },
             "published": self.published, "trials_started": self.trials_started, "trials_finished": self.trials_finished,
         })
+    }
+
+    /// As [`PhysicsStats::json`], with the lateness histogram (for differences between two
+    /// readings: the soak benchmark).
+    pub fn json_with_histogram(&self) -> Value {
+        let mut v = self.json();
+        v["lateness_bin_upper_ms"] = json!((0..BINS).map(|k| bin_upper(k) * 1e3).collect::<Vec<_>>());
+        v["lateness_histogram"] = json!(self.lateness_bins);
+        v["busy_s"] = json!(self.busy);
+        v["paced_s"] = json!(self.paced);
+        v
     }
 }
 
@@ -163,6 +197,8 @@ pub struct Context {
     pub xr_origin: Pose,
     /// Start the scenario again when it ends.
     pub repeat: bool,
+    /// Spin through waits shorter than [`SPIN_BELOW`] rather than sleep.
+    pub spin: bool,
     pub stats: Arc<Mutex<PhysicsStats>>,
 }
 
@@ -519,6 +555,14 @@ fn run_session(
                 }
             }
             let wait = wake.saturating_duration_since(Instant::now());
+            // A short wait is spun, not slept: a thread woken from sleep steps about a sixth
+            // slower (cold caches, a CPU clocked down), which the 1 kHz pacing cannot spare.
+            if ctx.spin && wait < SPIN_BELOW {
+                while Instant::now() < wake {
+                    std::hint::spin_loop();
+                }
+                continue;
+            }
             if !wait.is_zero() {
                 match commands.recv_timeout(wait) {
                     // Handled at the top of the loop, before anything else.
@@ -547,4 +591,29 @@ fn flush_stats(ctx: &Context, local: &mut PhysicsStats) {
     shared.busy += local.busy;
     shared.paced += local.paced;
     *local = PhysicsStats::default();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lateness_bins_cover_two_seconds_finely_then_coarsely() {
+        assert_eq!(bin_of(0.0), 0);
+        assert_eq!(bin_of(-1.0), 0);
+        assert_eq!(bin_of(0.00005), 0);
+        assert_eq!(bin_of(0.00995), 99);
+        assert_eq!(bin_of(0.0105), 100);
+        assert_eq!(bin_of(5.0), BINS - 1);
+        for l in [0.0, 0.00042, 0.0099, 0.0101, 0.5, 1.9994] {
+            let k = bin_of(l);
+            assert!(l < bin_upper(k) + 1e-12 && (k == 0 || l >= bin_upper(k - 1) - 1e-12), "{l} in bin {k}");
+        }
+        let mut s = PhysicsStats::default();
+        for k in 0..100 {
+            s.record(k as f64 * 1e-3, 0.0);
+        }
+        assert!((s.lateness_quantile(0.5) - 0.050).abs() < 1.1e-3, "{}", s.lateness_quantile(0.5));
+        assert_eq!(s.late, 94, "beyond 5 ms");
+    }
 }
