@@ -188,6 +188,19 @@ pub struct Published {
     /// Changes when `events` do.
     pub events_id: u64,
     pub events: Arc<Value>,
+    /// The frame's part every viewer shares (`"t":…,"bodies":…,"contacts":…,"press":…`), as JSON
+    /// text: written by the first viewer task that sends this frame, reused by the others.
+    pub shared_json: Arc<std::sync::OnceLock<String>>,
+}
+
+impl Published {
+    /// The shared part of the frame's JSON text (without braces), made once per frame.
+    pub fn shared_json(&self) -> &str {
+        self.shared_json.get_or_init(|| {
+            let t = serde_json::to_string(&self.world.time).unwrap_or_else(|_| "null".into());
+            format!(r#""t":{t},"bodies":{},"contacts":{},"press":{}"#, self.world.bodies_json(), self.world.contacts_json(), self.press)
+        })
+    }
 }
 
 /// Where to find scenarios and stored trials.
@@ -540,6 +553,7 @@ fn run_session(
                 press: Arc::new(press),
                 events_id,
                 events: events.clone(),
+                shared_json: Arc::default(),
             };
             // Replaced, never waited on: a viewer holds the slot only to clone its Arcs.
             mailbox.send_replace(published);

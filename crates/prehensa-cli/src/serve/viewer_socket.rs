@@ -62,16 +62,14 @@ pub async fn serve_viewer(mut socket: WebSocket, shared: Arc<Shared>) {
                     out.push(latest.scene.as_str().to_string());
                 }
                 seq += 1;
-                let mut frame = json!({
-                    "type": "frame", "seq": seq, "scene_id": latest.scene_id, "t": latest.world.time,
-                    "bodies": latest.world.bodies_json(), "pads": pads.changes(&latest.world.pads, PAD_TOLERANCE),
-                    "contacts": latest.world.contacts_json(), "press": *latest.press,
-                });
+                // This viewer's own part (its pad differences, events when they changed), then
+                // the part all viewers share, serialised once per frame.
+                let mut own = format!(r#"{{"type":"frame","seq":{seq},"scene_id":{},"pads":{}"#, latest.scene_id, pads.changes(&latest.world.pads, PAD_TOLERANCE));
                 if latest.events_id != events_sent {
                     events_sent = latest.events_id;
-                    frame["events"] = (*latest.events).clone();
+                    own.push_str(&format!(r#","events":{}"#, latest.events));
                 }
-                out.push(frame.to_string());
+                out.push(format!("{own},{}}}", latest.shared_json()));
                 for text in out {
                     if socket.send(Message::Text(Utf8Bytes::from(text))).await.is_err() {
                         return;
