@@ -89,6 +89,11 @@ function onFrame(f: FrameMessage): void {
   gauges.show(p.risk);
   if (p.risk) timeline.add(f.t, p.risk.r);
   if (f.events) showEvents(f.events.events, f.events.trips, f.events.final);
+  if (p.replay) {
+    $('events-final').textContent = p.replay.matches
+      ? `(trial ended; the replay matches stored trial ${p.replay.trial})`
+      : `(trial ended; the replay differs from stored trial ${p.replay.trial} in: ${p.replay.differing.join(', ')})`;
+  }
   const physics = p.physics as { steps?: number; late?: number; lateness_ms?: { p99: number; max: number } } | undefined;
   $('physics').textContent = physics
     ? `physics: ${physics.steps} steps, ${physics.late} late beyond 5 ms; lateness p99 ${physics.lateness_ms?.p99.toFixed(1)} ms, max ${physics.lateness_ms?.max.toFixed(1)} ms${p.finished ? ` — ${p.summary?.verdict ?? 'finished'}` : ''}${p.playing ? '' : ' (paused)'}`

@@ -51,6 +51,8 @@ export interface Press {
   beams?: Beams[];
   physics?: Record<string, unknown>;
   summary?: { verdict: string };
+  /** A replayed stored trial, at its end: whether its bends, events, trips and verdict are the stored ones. */
+  replay?: { trial: number; matches: boolean; differing: string[] };
 }
 
 export interface TrialEvent { kind: string; side: string; finger: string | null; phalanx: number | null; body_part: string; gap: string; started_s: number; ended_s: number | null; narrowest_gap_mm: number }

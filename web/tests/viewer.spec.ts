@@ -252,6 +252,7 @@ test('a replayed stored trial shows the events of its report', async ({ page }) 
     // The report lists the same events (its table has one row per event).
     for (const e of summary.events) expect(report).toContain(e.body_part);
     await expect(page.locator('#events li.injury')).toHaveCount(summary.events.filter((e: { kind: string }) => e.kind === 'injury').length);
+    await expect(page.locator('#events-final')).toContainText(`the replay matches stored trial ${summary.trial_id}`);
     await screenshotStats(page, 'viewer-replayed-trial');
   } finally {
     await server.stop();

@@ -215,15 +215,32 @@ pub struct Context {
     pub stats: Arc<Mutex<PhysicsStats>>,
 }
 
-fn load(source: &Source, ctx: &Context) -> Result<Scenario> {
+/// The scenario a source names, and for a stored trial its stored summary (what the replay is
+/// checked against at its end).
+fn load(source: &Source, ctx: &Context) -> Result<(Scenario, Option<Value>)> {
     match source {
-        Source::Bundled => crate::run::bundled_scenario(),
-        Source::File(path) => crate::run::scenario_from_arg(path, &ctx.db),
+        Source::Bundled => Ok((crate::run::bundled_scenario()?, None)),
+        Source::File(path) => Ok((crate::run::scenario_from_arg(path, &ctx.db)?, None)),
         Source::StoredTrial(id) => {
             let stored = ctx.db.open()?.trial(*id)?;
-            Ok(prehensa_press::scenario::parse_scenario(&stored.scenario_text, &format!("trial {id} in the database"), std::path::Path::new("."))?)
+            // Its scenario and seed reproduce a scripted trial; a session driven by devices
+            // needs its recording, which the database does not hold.
+            if !stored.summary["input"].is_null() {
+                anyhow::bail!(
+                    "trial {id} was driven by live devices (its summary's `input`); the database holds no recording of their motion: replay the session's recording with `prehensa run --replay FILE`"
+                );
+            }
+            let scenario = prehensa_press::scenario::parse_scenario(&stored.scenario_text, &format!("trial {id} in the database"), std::path::Path::new("."))?;
+            Ok((scenario, Some(stored.summary)))
         }
     }
+}
+
+/// How a replayed trial's outcome compares with the stored one: the bends, the events and the
+/// trips, each the same or not.
+fn replay_check(id: i64, stored: &Value, replayed: &Value) -> Value {
+    let differing: Vec<&str> = ["bends", "events", "trips", "verdict"].into_iter().filter(|k| stored[*k] != replayed[*k]).collect();
+    json!({"trial": id, "matches": differing.is_empty(), "differing": differing})
 }
 
 /// The bundled scenarios: the `.toml` files of the scenarios folder that are press-brake
@@ -256,7 +273,7 @@ pub fn run(first: Source, commands: Receiver<Command>, mailbox: watch::Sender<Pu
     let mut scene_id = 0u64;
     let mut last_good: Option<Source> = None;
     loop {
-        let scenario = match load(&session.source, &ctx) {
+        let (scenario, stored) = match load(&session.source, &ctx) {
             Ok(s) => s,
             Err(e) => {
                 // A bad choice is reported to the viewers; the last good one runs again.
@@ -280,7 +297,7 @@ pub fn run(first: Source, commands: Receiver<Command>, mailbox: watch::Sender<Pu
             }
         };
         last_good = Some(session.source.clone());
-        match run_session(&scenario, &mut session, &commands, &mailbox, &ctx, &mut scene_id) {
+        match run_session(&scenario, stored.as_ref(), &mut session, &commands, &mailbox, &ctx, &mut scene_id) {
             Ok(true) => continue,
             Ok(false) => return,
             Err(e) => {
@@ -373,6 +390,7 @@ fn press_json(trial: &Trial, step: Option<&TrialStep>, session: &Session, stats:
 /// source next; Ok(false): shut down.
 fn run_session(
     scenario: &Scenario,
+    stored: Option<&Value>,
     session: &mut Session,
     commands: &Receiver<Command>,
     mailbox: &watch::Sender<Published>,
@@ -506,6 +524,9 @@ fn run_session(
                 let result = tr.finish()?;
                 let summary = summary_json(scenario, &result);
                 press["summary"] = json!({"verdict": summary["verdict"], "bends": summary["bends"], "risk": summary["risk"], "events": summary["events"], "trips": summary["trips"]});
+                if let (Some(stored), Source::StoredTrial(id)) = (stored, &session.source) {
+                    press["replay"] = replay_check(*id, stored, &summary);
+                }
                 events = Arc::new(json!({"events": summary["events"], "trips": summary["trips"], "final": true}));
                 events_id += 1;
                 finished_press = Some(press);
@@ -610,6 +631,17 @@ fn flush_stats(ctx: &Context, local: &mut PhysicsStats) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_replay_is_checked_against_the_stored_outcome() {
+        let stored = json!({"bends": [{"reached_angle_deg": 90.0}], "events": [], "trips": [], "verdict": "No injury", "wall_s": 3.0});
+        let mut same = stored.clone();
+        same["wall_s"] = json!(5.0);
+        assert_eq!(replay_check(4, &stored, &same), json!({"trial": 4, "matches": true, "differing": []}));
+        let mut other = same.clone();
+        other["events"] = json!([{"kind": "injury"}]);
+        assert_eq!(replay_check(4, &stored, &other)["differing"], json!(["events"]));
+    }
 
     #[test]
     fn lateness_bins_cover_two_seconds_finely_then_coarsely() {
