@@ -541,7 +541,12 @@ fn run_session(
         }
         let now = Instant::now();
         if now >= next_publish {
-            next_publish = (next_publish + period).max(now);
+            // On the 60 Hz schedule: a frame late by a long step does not delay the next ones
+            // (only a whole period's slip is given up).
+            next_publish += period;
+            if next_publish + period < now {
+                next_publish = now;
+            }
             if let Some(tr) = &trial {
                 world.capture(tr.simulation().model(), tr.simulation().state(), &tr.step_report().contacts, LEAST_DRAWN_FORCE);
                 let ended = tr.events().iter().filter(|e| e.ended_at.is_some()).count();
