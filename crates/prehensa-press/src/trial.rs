@@ -199,7 +199,8 @@ pub struct TrialResult {
     pub narrowest_gaps: Vec<(PartId, Gap, f64)>,
     /// The risk index's summary.
     pub risk: RiskRecord,
-    /// What a device-driven operator's input counted (accepted and refused samples, gaps).
+    /// What a device-driven operator's input counted (accepted and refused samples, gaps); an
+    /// object (perhaps empty) whenever the hands were driven from outside, None otherwise.
     pub input: Option<serde_json::Value>,
     pub timeline: Vec<Sample>,
 }
@@ -672,7 +673,9 @@ impl<'s> Trial<'s> {
         result.step_median = median(&mut self.step_times.clone());
         result.step_p99 = percentile(&mut self.step_times.clone(), 0.99);
         result.step_max = self.step_times.iter().copied().fold(0.0, f64::max);
-        result.input = self.driver.as_ref().map(|d| d.borrow().counts());
+        // Never null for a driven trial, even when its driver counts nothing: `input` is how a
+        // stored trial says its hands came from outside (a replay from the database refuses it).
+        result.input = self.driver.as_ref().map(|d| Some(d.borrow().counts()).filter(|c| !c.is_null()).unwrap_or_else(|| serde_json::json!({})));
         Ok(self.result)
     }
 }

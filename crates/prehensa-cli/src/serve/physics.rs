@@ -637,6 +637,54 @@ fn flush_stats(ctx: &Context, local: &mut PhysicsStats) {
 mod tests {
     use super::*;
 
+    /// Drives nothing: the hands keep their targets (what a live session's driver does when its
+    /// devices are silent).
+    struct Still;
+    impl prehensa_press::operator_recording::HandDriver for Still {
+        fn drive(&mut self, _t: f64) -> ([prehensa_press::operator_recording::HandDrive; 2], prehensa_press::cycle::OperatorCommand) {
+            Default::default()
+        }
+    }
+
+    /// A stored scripted trial loads for a replay with its summary; one driven from outside is
+    /// refused, saying why.
+    #[test]
+    fn a_stored_trial_driven_by_devices_is_not_replayed() {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/careful-single-bend.toml"))
+            .unwrap()
+            .replace("duration_s = 8.0", "duration_s = 0.1");
+        let scenario = prehensa_press::scenario::parse_scenario(
+            &text,
+            "careful-single-bend (short)",
+            std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios")),
+        )
+        .unwrap();
+        let folder = std::env::temp_dir().join(format!("prehensa-serve-replay-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).unwrap();
+        let db = DbArg { db: Some(folder.join("situations.db")) };
+        let mut ids = Vec::new();
+        for driven in [false, true] {
+            let source = if driven { OperatorSource::Driven(Rc::new(RefCell::new(Still))) } else { OperatorSource::Scripted };
+            let mut trial = Trial::with_operator(&scenario, source).unwrap();
+            while !trial.finished() {
+                trial.step().unwrap();
+            }
+            let result = trial.finish().unwrap();
+            assert_eq!(result.input.is_some(), driven);
+            let mut summary = summary_json(&scenario, &result);
+            ids.push(db.open().unwrap().writable().unwrap().save_trial(&scenario.text, &result, &mut summary, "2026-12-17T00:00:00Z").unwrap());
+        }
+        let ctx = Context { scenarios_dir: "scenarios".into(), db, xr_origin: Pose::identity(), repeat: false, spin: false, stats: Arc::default() };
+        let (replayed, stored) = load(&Source::StoredTrial(ids[0]), &ctx).unwrap();
+        assert_eq!(replayed.seed, scenario.seed);
+        assert_eq!(stored.unwrap()["trial_id"], json!(ids[0]));
+        let refused = load(&Source::StoredTrial(ids[1]), &ctx).map(|_| ()).expect_err("a device-driven trial is refused").to_string();
+        assert!(refused.contains("live devices") && refused.contains("--replay"), "{refused}");
+        let missing = load(&Source::StoredTrial(999), &ctx).map(|_| ()).expect_err("no such trial").to_string();
+        assert!(missing.contains("no trial 999"), "{missing}");
+        let _ = std::fs::remove_dir_all(&folder);
+    }
+
     #[test]
     fn a_replay_is_checked_against_the_stored_outcome() {
         let stored = json!({"bends": [{"reached_angle_deg": 90.0}], "events": [], "trips": [], "verdict": "No injury", "wall_s": 3.0});
