@@ -398,6 +398,8 @@ fn run_session(
     scene_id: &mut u64,
 ) -> Result<bool> {
     let dt = scenario.timestep;
+    // Single steps asked of the last trial are not carried into this one.
+    session.steps_left = 0;
     let browser = match session.driver {
         Driver::Browser => {
             let hands = [scenario.operator.right.build(Side::Right)?, scenario.operator.left.build(Side::Left)?];
@@ -495,7 +497,8 @@ fn run_session(
             let t = trial.as_ref().map_or(0.0, |t| t.simulation().time());
             let due = |sim: f64| anchor.0 + Duration::from_secs_f64(((sim - anchor.1) / session.speed).max(0.0));
             let now = Instant::now();
-            if session.steps_left > 0 || now >= due(t) {
+            // Single steps only while paused: playing is paced by the clock.
+            if (!session.playing && session.steps_left > 0) || (session.playing && now >= due(t)) {
                 let single = !session.playing;
                 let started = Instant::now();
                 if let Some(tr) = trial.as_mut() {
