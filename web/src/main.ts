@@ -17,6 +17,7 @@ let latest: FrameMessage | null = null;
 /** Frames received since the last drawn one, merged (pad changes accumulate; the rest is the newest). */
 let pending: FrameMessage | null = null;
 let framesSeen = 0;
+let firstFrameOf = -1;
 
 /** What the tests read: the last frame's numbers and the connection's counts. */
 const viewerState = {
@@ -31,7 +32,7 @@ const viewerState = {
   rightPalm: [] as number[],
   /** Keyboard messages sent. */
   keysSent: 0,
-  /** Simulated time of the first frame of the current scene, s. */
+  /** Simulated time of the first frame received of the current scene, s. */
   sceneStart: -1,
   /** The ram's travel in that frame, mm. */
   sceneStartRam: -1,
@@ -99,10 +100,6 @@ function onFrame(f: FrameMessage): void {
     ? `physics: ${physics.steps} steps, ${physics.late} late beyond 5 ms; lateness p99 ${physics.lateness_ms?.p99.toFixed(1)} ms, max ${physics.lateness_ms?.max.toFixed(1)} ms${p.finished ? ` — ${p.summary?.verdict ?? 'finished'}` : ''}${p.playing ? '' : ' (paused)'}`
     : '';
   viewerState.frames = framesSeen;
-  if (f.scene_id !== viewerState.sceneId) {
-    viewerState.sceneStart = f.t;
-    viewerState.sceneStartRam = p.ram?.travel_mm ?? -1;
-  }
   viewerState.sceneId = f.scene_id;
   viewerState.press = p;
   const right = scene?.world.articulations.findIndex((a) => a.name === scene?.hands?.right) ?? -1;
@@ -132,7 +129,15 @@ function connect(): void {
       pending = null;
       onScene(msg);
     }
-    else if (msg.type === 'frame') pending = merge(pending, msg);
+    else if (msg.type === 'frame') {
+      // The first frame of each scene as received (a busy page may draw a later one first).
+      if (msg.scene_id !== firstFrameOf) {
+        firstFrameOf = msg.scene_id;
+        viewerState.sceneStart = msg.t;
+        viewerState.sceneStartRam = msg.press.ram?.travel_mm ?? -1;
+      }
+      pending = merge(pending, msg);
+    }
     else if (msg.type === 'error') {
       viewerState.lastError = msg.message;
       $('message').textContent = `server: ${msg.message}`;
