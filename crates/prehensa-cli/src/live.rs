@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Rotation3, Vector3};
 use prehensa_hand::glove::GloveCalibration;
 use prehensa_hand::{Hand, Side};
-use prehensa_io::guard::{GuardConfig, InputGuard, InputState};
+use prehensa_io::guard::{relaxed_pose, GuardConfig, InputGuard, InputState};
 use prehensa_io::sample::{HandSample, PalmPose, JOINTS};
 use prehensa_io::vrpn::client::{ConnectMode, VrpnAddress, VrpnClient, VrpnEvent};
 use prehensa_press::cycle::OperatorCommand;
@@ -42,15 +42,10 @@ pub struct LiveDriver {
     state: &'static str,
 }
 
-/// A relaxed hand: each joint a fifth into its range.
-fn relaxed(limits: &[(f64, f64)]) -> [f64; JOINTS] {
-    std::array::from_fn(|j| limits[j].0 + 0.2 * (limits[j].1 - limits[j].0))
-}
-
 impl LiveDriver {
     pub fn connect(config: LiveConfig, hands: [&Hand; 2]) -> Self {
         let limits = hands.map(|h| h.joint_limits());
-        let guard = |k: usize| InputGuard::new(SIDES[k], &limits[k], relaxed(&limits[k]), GuardConfig::default());
+        let guard = |k: usize| InputGuard::new(SIDES[k], &limits[k], relaxed_pose(&limits[k]), GuardConfig::default());
         Self {
             tracker: config.tracker.map(|a| VrpnClient::connect(a, ConnectMode::Tcp)),
             glove: config.glove.map(|(a, cal, side)| (VrpnClient::connect(a, ConnectMode::Tcp), cal, if side == Side::Right { 0 } else { 1 })),
@@ -130,14 +125,7 @@ impl HandDriver for LiveDriver {
     }
 
     fn counts(&self) -> Value {
-        let guard = |g: &InputGuard| {
-            let c = g.counts();
-            json!({
-                "accepted": c.accepted, "clamped": c.clamped, "not_finite": c.not_finite, "out_of_range": c.out_of_range,
-                "jumps": c.jumps, "stale": c.stale, "reordered": c.reordered, "wrong_hand": c.wrong_hand,
-                "holds": c.holds, "eased_to_safe_pose": c.eased,
-            })
-        };
+        let guard = |g: &InputGuard| g.counts().to_json();
         let stats = |c: &VrpnClient| {
             let s = c.stats();
             json!({"device": c.address.to_string(), "connections": s.connections, "messages": s.messages, "errors": s.errors, "last_error": s.last_error, "dropped": s.dropped})

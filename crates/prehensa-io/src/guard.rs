@@ -70,6 +70,22 @@ pub struct GuardCounts {
     pub eased: u64,
 }
 
+impl GuardCounts {
+    /// The counts as a summary's `input` reports them (docs/inputs.md).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "accepted": self.accepted, "clamped": self.clamped, "not_finite": self.not_finite, "out_of_range": self.out_of_range,
+            "jumps": self.jumps, "stale": self.stale, "reordered": self.reordered, "wrong_hand": self.wrong_hand,
+            "holds": self.holds, "eased_to_safe_pose": self.eased,
+        })
+    }
+}
+
+/// A relaxed hand, each joint a fifth into its range: the safe pose a guard eases to.
+pub fn relaxed_pose(limits: &[(f64, f64)]) -> [f64; JOINTS] {
+    std::array::from_fn(|j| limits[j].0 + 0.2 * (limits[j].1 - limits[j].0))
+}
+
 /// Where the guard stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputState {

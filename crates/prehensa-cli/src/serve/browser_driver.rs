@@ -7,8 +7,8 @@ use std::time::Instant;
 use nalgebra::{Matrix3, Vector3};
 use prehensa_hand::retarget::{retarget, XrLayout};
 use prehensa_hand::{Hand, Side};
-use prehensa_io::guard::{GuardConfig, InputGuard, InputState};
-use prehensa_io::sample::{HandSample, PalmPose, JOINTS};
+use prehensa_io::guard::{relaxed_pose, GuardConfig, InputGuard, InputState};
+use prehensa_io::sample::{HandSample, PalmPose};
 use prehensa_press::cycle::OperatorCommand;
 use prehensa_press::operator_recording::{HandDrive, HandDriver};
 use prehensa_sim::se3::Pose;
@@ -82,8 +82,7 @@ impl BrowserDriver {
         let limits = [hands[0].joint_limits(), hands[1].joint_limits()];
         let at = |k: usize, f: f64| -> Vec<f64> { limits[k].iter().map(|(lo, hi)| lo + f * (hi - lo)).collect() };
         let flexes = [flexions(&hands[0]), flexions(&hands[1])];
-        let safe = |k: usize| -> [f64; JOINTS] { std::array::from_fn(|j| limits[k][j].0 + 0.2 * (limits[k][j].1 - limits[k][j].0)) };
-        let guard = |k: usize| InputGuard::new(SIDES[k], &limits[k], safe(k), GuardConfig::default());
+        let guard = |k: usize| InputGuard::new(SIDES[k], &limits[k], relaxed_pose(&limits[k]), GuardConfig::default());
         Self {
             palms: [None, None],
             starts: [None, None],
@@ -201,10 +200,7 @@ impl HandDriver for BrowserDriver {
     }
 
     fn counts(&self) -> Value {
-        let guard = |g: &InputGuard| {
-            let c = g.counts();
-            json!({"accepted": c.accepted, "clamped": c.clamped, "not_finite": c.not_finite, "jumps": c.jumps, "stale": c.stale, "holds": c.holds})
-        };
+        let guard = |g: &InputGuard| g.counts().to_json();
         json!({
             "xr_frames": self.xr_frames, "xr_refused": self.xr_refused, "last_error": self.last_error,
             "right": guard(&self.xr_guards[0]), "left": guard(&self.xr_guards[1]),

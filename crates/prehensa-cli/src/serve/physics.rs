@@ -349,7 +349,7 @@ fn scene_json(trial: &Trial, session: &Session, bundled: Vec<String>, xr_origin:
 }
 
 /// The moving part of the press, the risk and the session, at one step.
-fn press_json(trial: &Trial, step: Option<&TrialStep>, session: &Session, stats: &PhysicsStats, finished: bool) -> Value {
+fn press_json(trial: &Trial, step: Option<&TrialStep>, session: &Session, finished: bool) -> Value {
     let scenario = trial.scenario();
     let progress = trial.progress();
     let beams: Vec<Value> = trial
@@ -366,7 +366,6 @@ fn press_json(trial: &Trial, step: Option<&TrialStep>, session: &Session, stats:
         "playing": session.playing && !finished, "speed": session.speed, "finished": finished,
         "bends_done": progress.bends_done, "bends": progress.bends, "operator": progress.stage,
         "beams": beams,
-        "physics": stats.json(),
     });
     if let Some(s) = step {
         let risk = &s.risk;
@@ -523,7 +522,7 @@ fn run_session(
         // The end of the trial: its result (final events and trips) for the viewers.
         if trial.as_ref().is_some_and(|t| t.finished()) {
             if let Some(tr) = trial.take() {
-                let mut press = press_json(&tr, last_step.as_ref(), session, &stats_local, true);
+                let mut press = press_json(&tr, last_step.as_ref(), session, true);
                 let result = tr.finish()?;
                 let summary = summary_json(scenario, &result);
                 press["summary"] = json!({"verdict": summary["verdict"], "bends": summary["bends"], "risk": summary["risk"], "events": summary["events"], "trips": summary["trips"]});
@@ -565,16 +564,16 @@ fn run_session(
                 }
             }
             flush_stats(ctx, &mut stats_local);
-            let stats = ctx.stats.lock().map(|s| s.clone()).unwrap_or_default();
-            let press = match (&trial, &finished_press) {
-                (Some(tr), _) => press_json(tr, last_step.as_ref(), session, &stats, false),
-                (None, Some(p)) => {
-                    let mut p = p.clone();
-                    p["physics"] = stats.json();
-                    p
-                }
+            // The statistics' JSON made under the lock, not the histogram copied out of it.
+            let physics = ctx.stats.lock().map(|s| s.json()).unwrap_or_default();
+            let mut press = match (&trial, &finished_press) {
+                (Some(tr), _) => press_json(tr, last_step.as_ref(), session, false),
+                (None, Some(p)) => p.clone(),
                 (None, None) => json!({}),
             };
+            if press.is_object() {
+                press["physics"] = physics;
+            }
             let published = Published {
                 scene_id: *scene_id,
                 scene: scene.clone(),
