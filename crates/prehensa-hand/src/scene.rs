@@ -120,6 +120,9 @@ pub struct SceneArticulated {
     pub damping: Vec<f64>,
     /// A device driving its root (the handle's frame is the root's), if any.
     pub device: Option<DeviceCoupling>,
+    /// The largest normal force one of its contacts carries before it gives way, N (infinite:
+    /// rigid); see `prehensa_sim::Model::set_contact_force_limit`.
+    pub contact_force_limit: f64,
 }
 
 /// A 6-DOF device (a haptic arm) driving a body through the 6D coupling.

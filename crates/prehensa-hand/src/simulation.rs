@@ -293,6 +293,11 @@ impl Simulation {
                 model.add_pad(pad)?;
             }
         }
+        for (o, so) in articulated.iter().zip(&scene.articulated) {
+            if so.contact_force_limit.is_finite() {
+                model.set_contact_force_limit(o.articulation, so.contact_force_limit)?;
+            }
+        }
         let mut state = State::new(&model, &poses);
         for o in &articulated {
             state.articulations[o.articulation].q.copy_from_slice(&o.initial);

@@ -99,6 +99,12 @@ const PUSH: f64 = 0.8;
 /// they push (their pads take up the difference), m.
 const PALM_GAP: f64 = 0.02;
 const PUSH_PAST: f64 = 0.002;
+/// A part pushed to the stops is squared against them until its gap at every gauge finger is
+/// below this, m, with at most `SQUARINGS` further pushes of `SQUARE` s each at speed 1 (an
+/// operator sees a part that meets one stop and stands off the other and pushes that side on).
+const SQUARE_TOLERANCE: f64 = 1e-4;
+const SQUARINGS: usize = 6;
+const SQUARE: f64 = 0.25;
 
 /// Where the operator is in its script.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -275,14 +281,14 @@ impl HandRig {
         Pose::new(palm_up(), Vector3::new(self.x, tip_y + self.reach, z - self.pulp_above_palm))
     }
 
-    /// The palm pose that stands the palm upright, fingers up, its palmar side towards the
+    /// The palm pose that stands the palm upright, fingers down, its palmar side towards the
     /// machine (−y), the palm pads' surface at `y` and their middle at height `z` — where a palm
-    /// pushes on a sheet's front edge. The thumb, palmar of the palm, stands above that height
-    /// (its pads start higher along the fingers than the palm's middle: checked by the trial's
-    /// contacts, not assumed).
+    /// pushes on a sheet's front edge. Fingers down, each thumb points outwards, away from the
+    /// sheet supports between the hands (fingers up, the thumbs pointed inwards and one caught
+    /// on a support, holding its hand back and turning the part as it was pushed).
     pub fn pushing(&self, y: f64, z: f64) -> Pose {
-        let rotation = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0);
-        Pose::new(rotation, Vector3::new(self.x, y + self.palm_pad_depth, z - self.palm_pad_middle))
+        let rotation = Matrix3::new(0.0, -1.0, 0.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0);
+        Pose::new(rotation, Vector3::new(self.x, y + self.palm_pad_depth, z + self.palm_pad_middle))
     }
 
     /// The palm pose that lays the hand flat, palm first, on a plane of outward normal `normal`
@@ -351,8 +357,10 @@ pub struct ScriptedOperator {
     /// Where the hands rest while the operator presses the pedal (under the sheet for the first
     /// bend, on its front edge for the later ones).
     resting: [Pose; 2],
-    /// Where the palms push the front edge from and to for the next bend (world y), m.
-    push: (f64, f64),
+    /// Where each palm pushes the front edge from and to for the next bend (world y), m.
+    push: [(f64, f64); 2],
+    /// The further pushes made so far to square the part against the stops.
+    squarings: usize,
 }
 
 impl ScriptedOperator {
@@ -397,8 +405,25 @@ impl ScriptedOperator {
             on_top_left: None,
             on_top_pose: Pose::identity(),
             resting: [Pose::identity(); 2],
-            push: (0.0, 0.0),
+            push: [(0.0, 0.0); 2],
+            squarings: 0,
         }
+    }
+
+    /// For each hand, how far the part's back (what of it lies below the gauge fingers' tops)
+    /// stands in front of the stops at the gauge finger nearest that hand, m (+∞ for a part
+    /// nowhere low at the back).
+    fn gaps_to_stops(&self, sim: &Simulation, cycle: &BendingCycle) -> Result<[f64; 2], SimulationError> {
+        let gauge = &cycle.machine.back_gauge;
+        let top = self.shoulder + gauge.finger_size[2];
+        let stop = -cycle.programme[cycle.bend].gauge_x;
+        let mut gaps = [f64::INFINITY; 2];
+        for (i, rig) in self.rigs.iter().enumerate() {
+            let finger = gauge.finger_positions.iter().copied().min_by(|a, b| (a - rig.x).abs().total_cmp(&(b - rig.x).abs())).unwrap_or(rig.x);
+            let (back, _) = crate::workstation::sheet_edges_at(sim, &self.sheet, |p| p.z < top, finger)?;
+            gaps[i] = back - stop;
+        }
+        Ok(gaps)
     }
 
     fn duration(&self, nominal: f64) -> f64 {
@@ -561,16 +586,20 @@ impl ScriptedOperator {
                         // The next bend: its flange's outer face (what of the part lies below the
                         // gauge fingers' tops at its back) is to go to the stops, the part pushed
                         // that far by its front edge.
-                        let top = self.shoulder + cycle.machine.back_gauge.finger_size[2];
-                        let (back, _) = crate::workstation::sheet_extent(sim, &self.sheet, |p| p.z < top)?;
+                        let gaps = self.gaps_to_stops(sim, cycle)?;
                         let (_, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
-                        if !(back.is_finite() && front.is_finite()) {
+                        if !(gaps.iter().all(|g| g.is_finite()) && front.is_finite()) {
                             // Nothing of the part is where a part on the die would be.
                             self.advance(Stage::Done, t);
                         } else {
-                            let stop = -cycle.programme[cycle.bend].gauge_x;
                             self.front_edge = front;
-                            self.push = (front + PALM_GAP, front - (back - stop) - PUSH_PAST);
+                            for (i, gap) in gaps.iter().enumerate() {
+                                // Where this palm meets the front edge (a part turned a little
+                                // meets one palm before the other).
+                                let (_, front) = crate::workstation::sheet_edges_at(sim, &self.sheet, |_| true, self.rigs[i].x)?;
+                                self.push[i] = (front + PALM_GAP, front - gap - PUSH_PAST);
+                            }
+                            self.squarings = 0;
                             self.advance(Stage::Regrasp, t);
                         }
                     }
@@ -583,7 +612,8 @@ impl ScriptedOperator {
                 let leg = self.duration(REGRASP_LEG);
                 let height = self.shoulder + 0.5 * self.thickness;
                 let low = self.shoulder - SINK - 0.03;
-                let ways = [0, 1].map(|i| [self.withdraw_from[i], under(&self.rigs[i], self.front_edge + 0.1, low), self.rigs[i].pushing(self.push.0, height)]);
+                let ways =
+                    [0, 1].map(|i| [self.withdraw_from[i], under(&self.rigs[i], self.front_edge + 0.1, low), self.rigs[i].pushing(self.push[i].0, height)]);
                 let k = usize::from(elapsed >= leg);
                 let s = minimum_jerk((elapsed - k as f64 * leg) / leg);
                 poses = [0, 1].map(|i| blend(&ways[i][k], &ways[i][k + 1], s));
@@ -592,12 +622,23 @@ impl ScriptedOperator {
                 }
             }
             Stage::Push => {
-                let s = minimum_jerk(elapsed / self.duration(PUSH));
+                let s = minimum_jerk(elapsed / self.duration(if self.squarings == 0 { PUSH } else { SQUARE }));
                 let height = self.shoulder + 0.5 * self.thickness;
-                poses = [0, 1].map(|i| self.rigs[i].pushing(self.push.0 + s * (self.push.1 - self.push.0), height));
+                let push = self.push;
+                poses = [0, 1].map(|i| self.rigs[i].pushing(push[i].0 + s * (push[i].1 - push[i].0), height));
                 if s >= 1.0 {
-                    self.resting = poses;
-                    self.advance(Stage::Pedal, t);
+                    let gaps = self.gaps_to_stops(sim, cycle)?;
+                    if self.squarings < SQUARINGS && gaps.iter().any(|g| *g > SQUARE_TOLERANCE) {
+                        // Off a stop on one side: that side's palm pushes on by its gap.
+                        for (i, gap) in gaps.iter().enumerate() {
+                            self.push[i] = (push[i].1, push[i].1 - gap.max(0.0));
+                        }
+                        self.squarings += 1;
+                        self.advance(Stage::Push, t);
+                    } else {
+                        self.resting = poses;
+                        self.advance(Stage::Pedal, t);
+                    }
                 }
             }
             Stage::Done => {

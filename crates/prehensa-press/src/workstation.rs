@@ -226,6 +226,7 @@ pub fn scene(
         stiffness: vec![stiffness; n],
         damping: vec![damping; n],
         device,
+        contact_force_limit: sheet_yield_force(machine, part),
     });
     Ok(scene)
 }
@@ -248,6 +249,28 @@ pub fn sheet_extent(
     chain: &prehensa_sim::MultiBody,
     keep: impl Fn(&Vector3<f64>) -> bool,
 ) -> Result<(f64, f64), prehensa_hand::simulation::SimulationError> {
+    sheet_edges(sim, chain, keep, None)
+}
+
+/// As [`sheet_extent`], but each corner carried along the bend lines to the vertical plane at
+/// world `x` first: where the part's back face and front edge cross that plane, m. A part turned
+/// a little about the vertical has its edges there, where its extreme corners lie elsewhere (the
+/// gap of a part to a gauge finger, or where a palm meets its front edge).
+pub fn sheet_edges_at(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+    keep: impl Fn(&Vector3<f64>) -> bool,
+    x: f64,
+) -> Result<(f64, f64), prehensa_hand::simulation::SimulationError> {
+    sheet_edges(sim, chain, keep, Some(x))
+}
+
+fn sheet_edges(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+    keep: impl Fn(&Vector3<f64>) -> bool,
+    at_x: Option<f64>,
+) -> Result<(f64, f64), prehensa_hand::simulation::SimulationError> {
     let (root, q, _) = sim.articulated_state(SHEET)?;
     let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
     let (mut back, mut front) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -255,18 +278,34 @@ pub fn sheet_extent(
         for g in &body.geometries {
             let Shape::Box { half_extents } = g.shape else { continue };
             let at = root.compose(pose).compose(&g.pose);
+            // The bend lines' direction (every segment's x axis).
+            let along = at.rotation.column(0).into_owned();
             for k in 0..8 {
                 let corner = Vector3::new(if k & 1 == 0 { -1.0 } else { 1.0 }, if k & 2 == 0 { -1.0 } else { 1.0 }, if k & 4 == 0 { -1.0 } else { 1.0 })
                     .component_mul(&half_extents);
                 let p = at.transform_point(&corner);
                 if keep(&p) {
-                    back = back.min(p.y);
-                    front = front.max(p.y);
+                    let y = match at_x {
+                        Some(x) if along.x.abs() > 1e-6 => p.y + along.y * (x - p.x) / along.x,
+                        _ => p.y,
+                    };
+                    back = back.min(y);
+                    front = front.max(y);
                 }
             }
         }
     }
     Ok((back, front))
+}
+
+/// The largest force one contact presses on the sheet with before the sheet gives way, N: the
+/// force that air-bends the whole part across the machine's die (`bending::bending_force`).
+/// The rigid segments bend only on their hinges; where the tools meet them elsewhere — a part
+/// placed off its line, the punch on a flange's edge — a real sheet deforms, and without a
+/// limit the rigid one is squeezed between a driven punch and a fixed die with forces that grow
+/// without bound (meganewtons, on a 1 000 kN machine) and a solve that cannot settle.
+pub fn sheet_yield_force(machine: &Machine, part: &Part) -> f64 {
+    crate::bending::bending_force(part.uts, part.width, part.thickness, machine.die.opening).unwrap_or(f64::INFINITY)
 }
 
 /// The hinge drive stiffness of a part, N·m/rad: its whole weight on a lever of its depth

@@ -63,6 +63,15 @@ pub struct ContactOptions {
     pub max_sweeps: usize,
     /// The solve stops when every contact's and limit's residual is below this, m/s (rad/s).
     pub tolerance: f64,
+    /// The solve also stops, reported unconverged and stalled, when `stall_sweeps` sweeps have
+    /// not brought the residual below `stall_ratio` of what it was (0 sweeps: never). Gauss–Seidel
+    /// stalls on ill-conditioned contact sets — a rigid sheet squeezed between a punch and a die,
+    /// whose squeeze acts on a lever of a few millimetres — where hundreds more sweeps change the
+    /// residual by a few per cent; the next step, warm-started, goes on from where this one
+    /// stopped.
+    pub stall_sweeps: usize,
+    /// See `stall_sweeps`.
+    pub stall_ratio: f64,
     /// Above this many contacts for one pad–shape pair, the deepest per cell are kept.
     pub max_per_pair: usize,
     /// Cell of that reduction, m.
@@ -85,6 +94,8 @@ impl Default for ContactOptions {
             penetration_correction: 0.2,
             max_sweeps: 200,
             tolerance: 1e-6,
+            stall_sweeps: 32,
+            stall_ratio: 0.9,
             max_per_pair: 32,
             reduction_cell: 3e-3,
             proximal: 0.2,

@@ -136,6 +136,9 @@ pub struct SolverReport {
     /// Whether the residual reached the tolerance within the sweep cap (an unconverged solve is
     /// still applied — its impulses are feasible — but is reported here).
     pub converged: bool,
+    /// Whether the solve stopped unconverged because the residual had stopped falling
+    /// (`ContactOptions::stall_sweeps`) rather than at the sweep cap.
+    pub stalled: bool,
 }
 
 /// What one step did.

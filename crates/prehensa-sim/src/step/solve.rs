@@ -92,8 +92,10 @@ pub(crate) fn solve(
     systems: &mut [VelocitySystem],
     options: &ContactOptions,
 ) -> SolverReport {
-    let ContactOptions { max_sweeps, tolerance, proximal, .. } = *options;
+    let ContactOptions { max_sweeps, tolerance, proximal, stall_sweeps, stall_ratio, .. } = *options;
     let mut report = SolverReport::default();
+    // The residual a stall window started from, and the sweep it was measured at.
+    let (mut window_residual, mut window_start) = (f64::INFINITY, 0);
     for sweep in 0..max_sweeps {
         report.sweeps += 1;
         // Contacts left open are skipped between full sweeps (most of a margin's speculative
@@ -107,6 +109,15 @@ pub(crate) fn solve(
             if report.residual <= tolerance {
                 report.converged = true;
                 break;
+            }
+            if stall_sweeps > 0 && sweep >= window_start + stall_sweeps {
+                if report.residual > stall_ratio * window_residual {
+                    report.stalled = true;
+                    break;
+                }
+                (window_residual, window_start) = (report.residual, sweep);
+            } else if window_residual == f64::INFINITY {
+                (window_residual, window_start) = (report.residual, sweep);
             }
         }
     }
