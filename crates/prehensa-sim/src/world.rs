@@ -284,10 +284,12 @@ impl Model {
             && c.tolerance > 0.0
             && c.reduction_cell > 0.0
             && c.proximal >= 0.0
-            && c.proximal.is_finite();
+            && c.proximal.is_finite()
+            && c.stall_ratio > 0.0
+            && c.stall_ratio <= 1.0;
         if !acceptable {
             return Err(ModelError::Contact(format!(
-                "expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0 and a finite proximal ≥ 0, got {c:?}"
+                "expected margin ≥ 0, penetration_correction in [0, 1], max_sweeps ≥ 1, tolerance > 0, reduction_cell > 0, a finite proximal ≥ 0 and stall_ratio in (0, 1], got {c:?}"
             )));
         }
         let self_pairs = vec![Default::default(); articulations.len()];
