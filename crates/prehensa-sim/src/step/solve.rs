@@ -40,6 +40,9 @@ pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
 /// Sweeps between residual measurements.
 const RESIDUAL_EVERY: usize = 4;
 
+/// A stalled solve stops early only while its residual is above this many tolerances.
+const STALL_FLOOR: f64 = 100.0;
+
 /// Relative velocity of a contact now (contact frame), bound not subtracted.
 fn contact_velocity(block: &ContactBlock, impulse: &Vector3<f64>, systems: &[VelocitySystem]) -> Vector3<f64> {
     let mut u = block.offset + block.pad_velocity + block.pad_self * impulse;
@@ -111,7 +114,9 @@ pub(crate) fn solve(
                 break;
             }
             if stall_sweeps > 0 && sweep >= window_start + stall_sweeps {
-                if report.residual > stall_ratio * window_residual {
+                // Only far from the tolerance: near it, a slowly settling solve (a box rocking to
+                // rest on a mesh's corners) still needs its sweeps.
+                if report.residual > stall_ratio * window_residual && report.residual > STALL_FLOOR * tolerance {
                     report.stalled = true;
                     break;
                 }
