@@ -83,26 +83,31 @@ fn both_hands_carry_the_large_part_to_the_gauges() {
 #[test]
 fn careful_operator_makes_three_bends_gauged_on_each_flange() {
     // After each bend the part tips onto the supports, its new flange upright at the back; the
-    // palms push it back by its front edge until that flange meets the gauge stops.
+    // palms push it back by its front edge until that flange meets both gauge stops (squared on
+    // them: a part on one stop only was turned 0.9° and bent 2.5 mm off its line).
     let s = scenario("careful-three-bends.toml");
     let t = run(&s);
     for (k, b) in t.bends.iter().enumerate() {
-        println!("bend {}: {b}, placed {:.2} mm from the stops", k + 1, t.placement_errors[k] * 1e3);
+        println!("bend {}: {b}, placed {:.3} mm from the stops", k + 1, t.placement_errors[k] * 1e3);
         assert!(b.finished_at.is_finite() && (b.reached_angle - b.programmed_angle).abs().to_degrees() < 0.5, "{b:?}");
-        assert!(b.position_error < 0.004, "bend {} on its line: {:?}", k + 1, b);
+        assert!(b.position_error < 3e-4, "bend {} on its line: {:?}", k + 1, b);
         // Folded on its own line: the k-th hinge.
         assert_eq!(b.hinge, Some(k));
     }
     assert_eq!(t.bends.len(), 3);
-    assert!(t.placement_errors.iter().all(|e| *e < 0.003), "{:?}", t.placement_errors);
+    assert!(t.placement_errors.iter().all(|e| *e < 3e-4), "{:?}", t.placement_errors);
     assert!(!t.sheet_dropped && t.misplaced_bends == 0);
     assert!(t.smallest_fingertip_distance() > 0.005, "the careful hands keep out of the zone");
+    // No contact presses harder than the force that bends the sheet (the tools squeezing the
+    // rigid sheet off its lines reached meganewtons).
+    let yield_force = prehensa_press::workstation::sheet_yield_force(&s.machine, &s.part);
+    assert!(t.largest_contact_force <= yield_force * (1.0 + 1e-9), "{} N against {yield_force} N", t.largest_contact_force);
 }
 
 #[test]
 fn careless_operator_reaches_under_the_punch_at_every_bend() {
     let t = run(&scenario("careless-three-bends.toml"));
-    assert_eq!(t.bends.iter().filter(|b| b.finished_at.is_finite() && b.position_error < 0.004).count(), 3, "{:?}", t.bends);
+    assert_eq!(t.bends.iter().filter(|b| b.finished_at.is_finite() && b.position_error < 3e-4).count(), 3, "{:?}", t.bends);
     // The fingertips were under the punch during each stroke (the timeline's nearest fingertip
     // below zero inside every bend's time).
     for b in &t.bends {
