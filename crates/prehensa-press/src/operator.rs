@@ -410,20 +410,11 @@ impl ScriptedOperator {
         }
     }
 
-    /// For each hand, how far the part's back (what of it lies below the gauge fingers' tops)
-    /// stands in front of the stops at the gauge finger nearest that hand, m (+∞ for a part
-    /// nowhere low at the back).
+    /// For each hand, the part's gap to the stops at the gauge finger nearest that hand, m
+    /// (`workstation::gaps_at_gauge_fingers`).
     fn gaps_to_stops(&self, sim: &Simulation, cycle: &BendingCycle) -> Result<[f64; 2], SimulationError> {
-        let gauge = &cycle.machine.back_gauge;
-        let top = self.shoulder + gauge.finger_size[2];
-        let stop = -cycle.programme[cycle.bend].gauge_x;
-        let mut gaps = [f64::INFINITY; 2];
-        for (i, rig) in self.rigs.iter().enumerate() {
-            let finger = gauge.finger_positions.iter().copied().min_by(|a, b| (a - rig.x).abs().total_cmp(&(b - rig.x).abs())).unwrap_or(rig.x);
-            let (back, _) = crate::workstation::sheet_edges_at(sim, &self.sheet, |p| p.z < top, finger)?;
-            gaps[i] = back - stop;
-        }
-        Ok(gaps)
+        let fingers = crate::workstation::gaps_at_gauge_fingers(sim, &self.sheet, &cycle.machine, cycle.programme[cycle.bend].gauge_x)?;
+        Ok(self.rigs.each_ref().map(|rig| fingers.iter().min_by(|a, b| (a.0 - rig.x).abs().total_cmp(&(b.0 - rig.x).abs())).map_or(f64::INFINITY, |f| f.1)))
     }
 
     fn duration(&self, nominal: f64) -> f64 {

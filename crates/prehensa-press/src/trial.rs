@@ -27,7 +27,7 @@ use crate::risk::{hrn_band, DangerZone, RamHazard, RiskMonitor, RiskSample};
 use crate::scenario::Scenario;
 use crate::sides::Sides;
 pub use crate::trial_summary::{event_json, summary_json, trip_json, verdict};
-use crate::workstation::{punch_half_width, punch_tip_height, scene, sheet_edges_at, shoulder_height, WorkstationError, SHEET};
+use crate::workstation::{gaps_at_gauge_fingers, punch_half_width, punch_tip_height, scene, shoulder_height, WorkstationError, SHEET};
 
 /// The fingers, in the order of `fingertip_positions`.
 pub const FINGERS: [&str; 5] = ["thumb", "index", "middle", "ring", "little"];
@@ -516,13 +516,8 @@ impl<'s> Trial<'s> {
             // The stroke started (the pedal, or a two-hand control): where the part met the
             // gauges (what of it lies low at the back), the worst of its gaps at the fingers (a
             // part turned a little meets one stop and stands off the other).
-            let top = zs + machine.back_gauge.finger_size[2];
-            let stop = -scenario.programme[self.cycle.bend].gauge_x;
-            let mut error: f64 = 0.0;
-            for &x in &machine.back_gauge.finger_positions {
-                let (back, _) = sheet_edges_at(&self.sim, self.cycle.sheet_chain(), |p| p.z < top, x)?;
-                error = error.max((back - stop).abs());
-            }
+            let gaps = gaps_at_gauge_fingers(&self.sim, self.cycle.sheet_chain(), machine, scenario.programme[self.cycle.bend].gauge_x)?;
+            let error = gaps.iter().fold(0.0_f64, |worst, (_, gap)| worst.max(gap.abs()));
             result.placement_error.get_or_insert(error);
             result.placement_errors.push(error);
         }

@@ -298,6 +298,20 @@ fn sheet_edges(
     Ok((back, front))
 }
 
+/// How far the part's back — what of it lies below the gauge fingers' tops — stands in front of
+/// the stops at each gauge finger, with the finger's position along the bed (world x), m, for a
+/// bend gauged at `gauge_x` (+∞ for a part nowhere low at the back). A part turned a little about
+/// the vertical meets one stop and stands off the other.
+pub fn gaps_at_gauge_fingers(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+    machine: &Machine,
+    gauge_x: f64,
+) -> Result<Vec<(f64, f64)>, prehensa_hand::simulation::SimulationError> {
+    let top = shoulder_height(machine) + machine.back_gauge.finger_size[2];
+    machine.back_gauge.finger_positions.iter().map(|&x| Ok((x, sheet_edges_at(sim, chain, |p| p.z < top, x)?.0 + gauge_x))).collect()
+}
+
 /// The largest force one contact presses on the sheet with before the sheet gives way, N: the
 /// force that air-bends the whole part across the machine's die (`bending::bending_force`).
 /// The rigid segments bend only on their hinges; where the tools meet them elsewhere — a part
