@@ -99,3 +99,60 @@ fn a_platform_moving_away_lets_the_box_fall() {
     let vz = state.articulations[1].v[2];
     assert!((vz + 9.81 * 0.2).abs() < 0.02, "{vz}");
 }
+
+/// A box under a descending press plate, on the platform: nothing keeps it out of both, and
+/// with a force limit the platform's face carries that limit — summed over the face's four
+/// contacts, not on each of them — while the box, moving down with the plate at constant
+/// speed, sinks through it; the plate then pushes with the limit less the box's weight.
+#[test]
+fn a_squeezed_box_carries_its_force_limit_summed_over_its_contacts() {
+    let (mut model, _) = scene(0.5);
+    let plate = ArticulationModel {
+        name: "plate".into(),
+        body: MultiBody::single(
+            "plate",
+            Inertia::zero(),
+            vec![Geometry {
+                name: "plate".into(),
+                shape: Shape::Box { half_extents: Vector3::new(0.5, 0.5, 0.05) },
+                pose: Pose::identity(),
+                material: "steel".into(),
+            }],
+        ),
+        base: Base::Fixed,
+        joint_damping: vec![],
+    };
+    model = Model::new(vec![model.articulations[0].clone(), model.articulations[1].clone(), plate], StepOptions::default()).unwrap();
+    let limit = 50.0;
+    model.set_contact_force_limit(1, limit).unwrap();
+    let plate_z = 2.0 * HALF + 0.05 + 1e-3;
+    let mut state = State::new(
+        &model,
+        &[
+            Pose::from_translation(Vector3::new(0.0, 0.0, -0.05)),
+            Pose::from_translation(Vector3::new(0.0, 0.0, HALF)),
+            Pose::from_translation(Vector3::new(0.0, 0.0, plate_z)),
+        ],
+    );
+    let (speed, weight) = (0.05, 9.81);
+    let mut squeezed_steps = 0;
+    for k in 0..300 {
+        state.articulations[2].kinematic_twist = Vector6::new(0.0, 0.0, -speed, 0.0, 0.0, 0.0);
+        let r = step(&model, &mut state, &Inputs::NONE).unwrap();
+        state.articulations[2].base_pose.translation.z -= speed * H;
+        let face = |other: usize| -> (f64, usize) {
+            let on: Vec<f64> = r.contacts.iter().filter(|c| (c.a.0 == 1 && c.b.0 == other) || (c.b.0 == 1 && c.a.0 == other)).map(|c| c.force).collect();
+            (on.iter().sum(), on.iter().filter(|&&f| f > 0.0).count())
+        };
+        let ((top, _), (bottom, bottom_contacts)) = (face(2), face(0));
+        assert!(top <= limit * (1.0 + 1e-9) && bottom <= limit * (1.0 + 1e-9), "step {k}: plate {top} N, platform {bottom} N");
+        assert!(state.articulations[1].v.iter().all(|v| v.is_finite()));
+        if k > 100 {
+            assert!(bottom > (1.0 - 1e-9) * limit && bottom_contacts == 4, "step {k}: platform {bottom} N on {bottom_contacts} contacts");
+            assert!((top + weight - bottom).abs() < 0.05, "step {k}: plate {top} N + weight vs platform {bottom} N");
+            assert!((state.articulations[1].v[2] + speed).abs() < 1e-3, "moves with the plate: {}", state.articulations[1].v[2]);
+            squeezed_steps += 1;
+        }
+    }
+    assert_eq!(squeezed_steps, 199);
+}
