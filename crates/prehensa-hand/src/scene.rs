@@ -38,14 +38,13 @@ pub struct SceneHand {
     /// Whether the hand's rigid shapes of non-adjacent bones collide with each other (the
     /// fingers of a hand without pads; with pads, their pad–pad contact covers it).
     pub self_collision: bool,
-    /// The largest normal force one of the hand's bodies carries against any one other body, N,
-    /// summed over their contacts: above it the tissue and bone give way (a finger crushed under
-    /// a press) instead of the solve's impulses growing without bound.
-    /// [`HAND_CONTACT_FORCE_LIMIT`] by default.
+    /// The largest normal force one contact on the hand carries, N: above it the tissue and bone
+    /// give way (a finger crushed under a press) instead of the solve's impulses growing without
+    /// bound. [`HAND_CONTACT_FORCE_LIMIT`] by default.
     pub contact_force_limit: f64,
 }
 
-/// A hand body's contact force limit, N: the largest pinch force a phalanx withstood before it broke in
+/// A hand contact's force limit, N: the largest pinch force a phalanx withstood before it broke in
 /// Kent, Stacey & Parenteau's cadaver tests (index middle phalanx, 1 155 N; "Dynamic pinch
 /// tolerance of the phalanges and interphalangeal joints", Traffic Injury Prevention 9, 2008),
 /// rounded up. Grasps and pushes stay two orders of magnitude below it.
@@ -121,8 +120,8 @@ pub struct SceneArticulated {
     pub damping: Vec<f64>,
     /// A device driving its root (the handle's frame is the root's), if any.
     pub device: Option<DeviceCoupling>,
-    /// The largest normal force one of its bodies carries against any one other body before it
-    /// gives way, N (infinite: rigid); see `prehensa_sim::Model::set_contact_force_limit`.
+    /// The largest normal force one of its contacts carries before it gives way, N (infinite:
+    /// rigid); see `prehensa_sim::Model::set_contact_force_limit`.
     pub contact_force_limit: f64,
 }
 

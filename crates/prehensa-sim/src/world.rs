@@ -205,10 +205,9 @@ pub struct Model {
     /// Per articulation, the body pairs whose rigid shapes are tested against each other (empty:
     /// no self-collision, the default); see [`Model::set_self_collision`].
     pub self_pairs: Vec<std::collections::BTreeSet<(usize, usize)>>,
-    /// Per articulation, the largest normal force one of its bodies carries against any one other
-    /// body, summed over their contacts, N (infinite, the default: rigid). Above it the body gives
-    /// way (a finger crushed, a part breaking): the pair carries its limit and lets the bodies
-    /// close; see [`Model::set_contact_force_limit`].
+    /// Per articulation, the largest normal force one of its contacts can carry, N (infinite,
+    /// the default: rigid). Above it the body gives way (a finger crushed, a part breaking): the
+    /// contact carries its limit and lets the bodies close; see [`Model::set_contact_force_limit`].
     pub contact_force_limits: Vec<f64>,
     /// Every rigid geometry of the articulations, in order (bodies in order, then their
     /// geometries), with its parry shape built once here and placed by pose each step.
@@ -248,13 +247,10 @@ impl Model {
         Ok(())
     }
 
-    /// Sets the largest normal force one body of `articulation` carries against any one other
-    /// body, summed over all their contacts, N (positive; infinite for rigid; a pair of limited
-    /// bodies takes the smaller limit). A body squeezed between two driven bodies — a finger under
-    /// a press's ram — has no force that keeps it out of both: with a limit, each side carries
-    /// that force and the bodies close through it, where without one the solve's impulses grow
-    /// without bound. The limit is a pair's and not a contact's because a body's strength is its
-    /// own: a phalanx touching a punch at twenty points breaks at the same force as at one.
+    /// Sets the largest normal force one contact on `articulation` carries, N (positive; infinite
+    /// for rigid). A body squeezed between two driven bodies — a finger under a press's ram —
+    /// has no force that keeps it out of both: with a limit, its contacts carry that force and
+    /// the bodies close through it, where without one the solve's impulses grow without bound.
     pub fn set_contact_force_limit(&mut self, articulation: usize, newtons: f64) -> Result<(), ModelError> {
         if !(newtons > 0.0) {
             return Err(ModelError::Contact(format!("contact force limit: expected a positive force in N, got {newtons}")));

@@ -50,14 +50,8 @@ pub(crate) struct ContactBlock {
     pub pad_self: Matrix3<f64>,
     /// Friction of the material pair.
     pub friction: FrictionCoefficients,
-    /// The largest normal impulse the contact's two bodies carry against each other, N·s (the
-    /// sides' force limits × h), shared by all their contacts.
+    /// The largest normal impulse the contact carries, N·s (the sides' force limits × h).
     pub max_impulse: f64,
-    /// The first block joining the same two bodies (this one's index when it is the first or its
-    /// bodies have no limit); that block keeps the pair's load.
-    pub pair_leader: usize,
-    /// On a pair's first block: the sum of the pair's normal impulses, N·s.
-    pub pair_load: f64,
 }
 
 impl ContactBlock {
@@ -210,7 +204,6 @@ pub(crate) fn stage(model: &Model, state: &mut State) {
     aw.live_blocks = contacts.len();
     for (i, c) in contacts.iter().enumerate() {
         let f = frame(c);
-        let previous_leader = if i > 0 { aw.blocks[i - 1].pair_leader } else { 0 };
         let block = &mut aw.blocks[i];
         block.sides = 0;
         // A side without degrees of freedom moves only as its caller moves it (a press ram): its
@@ -292,14 +285,6 @@ pub(crate) fn stage(model: &Model, state: &mut State) {
         w += pad_self;
         block.bound = if c.gap >= 0.0 { -c.gap / h } else { -beta * c.gap / h };
         block.max_impulse = model.contact_force_limits[c.a.0].min(model.contact_force_limits[c.b.0]) * h;
-        block.pair_leader = if !block.max_impulse.is_finite() {
-            i
-        } else if i > 0 && same_bodies(&contacts[i - 1], c) {
-            // A pair's contacts mostly come one after another: the run's leader.
-            previous_leader
-        } else {
-            contacts[..i].iter().position(|o| same_bodies(o, c)).unwrap_or(i)
-        };
         // Stick–slip (annex A.2): a contact at rest at the start of the step obeys Coulomb with
         // the static coefficient for the whole step, a sliding one with the dynamic coefficient.
         // One coefficient per contact and step keeps the step's problem a single Coulomb law
@@ -352,9 +337,4 @@ fn couple_pad_contacts(model: &Model, poses: &Poses, contacts: &[ContactPoint], 
             }
         }
     }
-}
-
-/// Whether two contacts join the same two bodies.
-fn same_bodies(x: &ContactPoint, y: &ContactPoint) -> bool {
-    (x.a == y.a && x.b == y.b) || (x.a == y.b && x.b == y.a)
 }

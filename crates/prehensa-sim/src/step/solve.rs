@@ -76,26 +76,13 @@ fn apply(blocks: &mut [ContactBlock], i: usize, delta: &Vector3<f64>, systems: &
     }
 }
 
-/// Starts from the previous step's impulses (already projected into the cones), and sums each
-/// limited pair's load.
+/// Starts from the previous step's impulses (already projected into the cones).
 pub(crate) fn warm_start(blocks: &mut [ContactBlock], impulse: &[Vector3<f64>], systems: &mut [VelocitySystem]) {
-    for b in blocks.iter_mut() {
-        b.pair_load = 0.0;
-    }
     for (i, p) in impulse.iter().enumerate() {
         if *p != Vector3::zeros() {
             apply(blocks, i, p, systems);
-            let leader = blocks[i].pair_leader;
-            blocks[leader].pair_load += p[0];
         }
     }
-}
-
-/// Whether contact `i`'s two bodies carry their force limit against each other: the law there is
-/// the limit itself.
-fn at_pair_limit(blocks: &[ContactBlock], i: usize) -> bool {
-    let b = &blocks[i];
-    b.max_impulse.is_finite() && blocks[b.pair_leader].pair_load >= b.max_impulse * (1.0 - 1e-12)
 }
 
 /// Solves contacts and rows together from the current impulses; velocities in `systems` end
@@ -165,17 +152,13 @@ pub(crate) fn sweep_once(
         let mut q = u - local * impulse[i];
         q[0] -= blocks[i].bound;
         let (mut p, st) = solve_local(&local, &q, blocks[i].friction, &impulse[i]);
-        // What the pair's other contacts leave of its limit (infinite without one).
-        let leader = blocks[i].pair_leader;
-        let room = (blocks[i].max_impulse - (blocks[leader].pair_load - impulse[i][0])).max(0.0);
-        if p[0] > room {
+        if p[0] > blocks[i].max_impulse {
             // The side gives way: the whole impulse scaled onto the limit stays in the cone.
-            p *= room / p[0];
+            p *= blocks[i].max_impulse / p[0];
         }
         let delta = p - impulse[i];
         if delta != Vector3::zeros() {
             apply(blocks, i, &delta, systems);
-            blocks[leader].pair_load += delta[0];
             impulse[i] = p;
         }
         status[i] = st;
@@ -189,7 +172,8 @@ pub(crate) fn sweep_once(
 pub(crate) fn measure(blocks: &[ContactBlock], impulse: &[Vector3<f64>], status: &[ContactStatus], rows: &[Row], systems: &[VelocitySystem]) -> f64 {
     let mut worst: f64 = 0.0;
     for (i, b) in blocks.iter().enumerate() {
-        if at_pair_limit(blocks, i) {
+        if impulse[i][0] >= b.max_impulse {
+            // Yielding at its limit: the law there is the limit itself.
             continue;
         }
         let mut u = contact_velocity(b, &impulse[i], systems);
