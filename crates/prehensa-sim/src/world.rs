@@ -63,13 +63,13 @@ pub struct ContactOptions {
     pub max_sweeps: usize,
     /// The solve stops when every contact's and limit's residual is below this, m/s (rad/s).
     pub tolerance: f64,
-    /// The solve also stops, reported unconverged and stalled, when `stall_sweeps` sweeps have
-    /// not brought the residual below `stall_ratio` of what it was (0 sweeps: never), while it is
-    /// above 100 tolerances (near the tolerance a slowly settling solve still gets its sweeps). Gauss–Seidel
-    /// stalls on ill-conditioned contact sets — a rigid sheet squeezed between a punch and a die,
-    /// whose squeeze acts on a lever of a few millimetres — where hundreds more sweeps change the
-    /// residual by a few per cent; the next step, warm-started, goes on from where this one
-    /// stopped.
+    /// The solve also stops, reported unconverged and stalled, when `stall_sweeps` sweeps have not
+    /// brought the residual below `stall_ratio` of what it was (0 sweeps: never), while it is above
+    /// 100 tolerances (near the tolerance a slowly settling solve still gets its sweeps).
+    /// Gauss–Seidel stalls on ill-conditioned contact sets — a rigid sheet squeezed between a punch
+    /// and a die, whose squeeze acts on a lever of a few millimetres — where hundreds more sweeps
+    /// change the residual by a few per cent; the next step, warm-started, goes on from where this
+    /// one stopped.
     pub stall_sweeps: usize,
     /// See `stall_sweeps`.
     pub stall_ratio: f64,
