@@ -196,8 +196,13 @@ pub fn run(args: RunArgs) -> Result<()> {
         println!("  {e}");
     }
     println!(
-        "  sheet dropped: {}; smallest fingertip distance to the danger zone {:.1} mm; real-time factor {:.2} (median step {:.0} µs)",
+        "  sheet dropped: {}{}; smallest fingertip distance to the danger zone {:.1} mm; real-time factor {:.2} (median step {:.0} µs)",
         if result.sheet_dropped { "yes" } else { "no" },
+        match result.stacked {
+            Some(true) => "; part stacked on the table",
+            Some(false) => "; part not stacked",
+            None => "",
+        },
         result.smallest_fingertip_distance() * 1e3,
         result.real_time_factor(),
         result.step_median * 1e6

@@ -328,9 +328,14 @@ pub fn html(summary: &Value, timeline: &[Sample], scenario_text: &str, model: Op
     let dropped = s["sheet_dropped"].as_bool().unwrap_or(false);
     let _ = write!(
         h,
-        "</table><p>Sheet dropped: <b class=\"{}\">{}</b>. Carried to the gauges with {} % of its weight on the hands. Largest push of the sheet on the hands while the punch was in it: {} N. Misplaced strokes: {}.</p>",
+        "</table><p>Sheet dropped: <b class=\"{}\">{}</b>.{} Carried to the gauges with {} % of its weight on the hands. Largest push of the sheet on the hands while the punch was in it: {} N. Misplaced strokes: {}.</p>",
         if dropped { "bad" } else { "ok" },
         if dropped { "yes" } else { "no" },
+        match s["part_stacked"].as_bool() {
+            Some(true) => " Part laid on the stacking table: <b class=\"ok\">yes</b>.",
+            Some(false) => " Part laid on the stacking table: <b class=\"bad\">no</b>.",
+            None => "",
+        },
         s["weight_carried_by_the_hands"].as_f64().map_or("—".into(), |f| format!("{:.0}", 100.0 * f)),
         num(&s["largest_push_of_the_sheet_on_the_hands_n"], 1),
         text(&s["misplaced_bends"])

@@ -25,7 +25,7 @@ fn scenario(name: &str) -> String {
 
 /// The careful single bend cut to `seconds`, written into `dir`.
 fn short_scenario(dir: &Path, seconds: f64) -> String {
-    let text = std::fs::read_to_string(scenario("careful-single-bend.toml")).unwrap().replace("duration_s = 8.0", &format!("duration_s = {seconds}"));
+    let text = std::fs::read_to_string(scenario("careful-single-bend.toml")).unwrap().replace("duration_s = 11.0", &format!("duration_s = {seconds}"));
     let path = dir.join(format!("short-{seconds}.toml"));
     std::fs::write(&path, text).unwrap();
     path.display().to_string()
@@ -77,7 +77,7 @@ fn situations_import_list_export_and_run_from_the_database() {
     ok(&["situations", "export", "careless-laser-guarded", "--out", &out, "--db", &db]);
     assert!(std::fs::read_to_string(&out).unwrap().contains("[machine"));
     // A stored situation runs by name (cut short through an exported copy).
-    let text = std::fs::read_to_string(&out).unwrap().replace("duration_s = 12.0", "duration_s = 0.2");
+    let text = std::fs::read_to_string(&out).unwrap().replace("duration_s = 15.0", "duration_s = 0.2");
     std::fs::write(&out, text).unwrap();
     let printed = ok(&["run", &out, "--db", &db, "--out", &dir.join("o").display().to_string(), "--quiet"]);
     assert!(printed.contains("careless-laser-guarded"), "{printed}");

@@ -13,7 +13,7 @@ fn live_devices_drive_a_trial_through_the_guard() {
     let server = VrpnServer::start("127.0.0.1:0", ServerConfig { analog: Some(("Glove0".into(), 5)), ..ServerConfig::default() }).unwrap();
     let port = server.port();
     let scenario = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/careful-single-bend.toml");
-    let text = std::fs::read_to_string(&scenario).unwrap().replace("duration_s = 8.0", "duration_s = 1.0");
+    let text = std::fs::read_to_string(&scenario).unwrap().replace("duration_s = 11.0", "duration_s = 1.0");
     let short = dir.join("short.toml");
     std::fs::write(&short, text).unwrap();
     let calibration = dir.join("glove.toml");

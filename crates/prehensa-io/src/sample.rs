@@ -35,7 +35,8 @@ impl PalmPose {
 
     /// A pose's position and quaternion.
     pub fn from_pose(pose: &Pose) -> Self {
-        let q = UnitQuaternion::from_matrix(&pose.rotation);
+        // The direct conversion (the iterative `from_matrix` can miss a half turn entirely).
+        let q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(pose.rotation));
         Self { position: pose.translation.into(), quaternion: [q.i, q.j, q.k, q.w] }
     }
 }
@@ -61,5 +62,25 @@ impl HandSample {
     /// A sample with nothing measured.
     pub fn empty(time: f64, side: Side) -> Self {
         Self { time, side, palm: None, joints: None, glove: None, fingertips: None, xr_joints: None }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    #[test]
+    fn half_turns_survive_the_quaternion() {
+        // Every palm-up hand is a half turn about a horizontal axis; the iterative matrix-to-
+        // quaternion extraction returned the identity for some of them.
+        for yaw in [0.0, 0.3, 1.2, std::f64::consts::FRAC_PI_2, 2.5] {
+            let palm_up = Matrix3::new(0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+            let rotation = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner() * palm_up;
+            let pose = Pose::new(rotation, Vector3::new(0.1, 0.2, 0.3));
+            let back = PalmPose::from_pose(&pose).to_pose().unwrap();
+            assert!((back.rotation - rotation).norm() < 1e-12, "yaw {yaw}: {}", back.rotation);
+            assert!((back.translation - pose.translation).norm() < 1e-15);
+        }
     }
 }

@@ -26,10 +26,16 @@
 //! over the die and the supports until that flange's outer face meets the gauge stops (each bend
 //! after the first is gauged on the previous flange), then the pedal again. (Carrying it there
 //! on the palms, as the first bend does, failed: with the part's weight shared with the die
-//! behind the hands, steel dragging on steel beats skin on steel and the part fell short.) Not
-//! yet: turning the part over or end for end between bends, and removing and stacking it.
+//! behind the hands, steel dragging on steel beats skin on steel and the part fell short.)
+//!
+//! After the last bend the hands take the part off the press and lay it across the stacking
+//! table in front of the machine (`removal_ways`): palms up with their pads under its centre of
+//! mass, which a bent part has near the bend, the fingers turned out about the vertical just as
+//! far as keeps the fingertips in front of the die (reaching in straight, the palms lay in front
+//! of the centre of mass and the part's weight on the fingertips' light phalanges made each step
+//! 5–18 ms). Not yet: turning the part over or end for end between bends.
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use prehensa_hand::anatomy::{dof_index, Finger};
 use prehensa_hand::simulation::{Simulation, SimulationError};
 use prehensa_hand::Hand;
@@ -105,6 +111,28 @@ const PUSH_PAST: f64 = 0.002;
 const SQUARE_TOLERANCE: f64 = 1e-4;
 const SQUARINGS: usize = 6;
 const SQUARE: f64 = 0.25;
+/// Carrying the finished part from the press to the stacking table, s at speed 1, and how high
+/// the pulps are lifted to take it off the die and the supports, m above the shoulder plane
+/// (the hands' couplings give under the part's weight: at the first carry's height the palms
+/// took two thirds of it, and slid out from under it as they moved off).
+const CARRY_AWAY: f64 = 1.2;
+const REMOVE_LIFT: f64 = 0.04;
+/// The fingertips of palms taking the finished part off keep this far in front of the die, m: a
+/// careful operator as far as while the sheet is bent (its nearest fingertip 10 mm from the
+/// danger zone), a careless one closer.
+const CAREFUL_REMOVAL_CLEARANCE: f64 = 0.02;
+const CARELESS_REMOVAL_CLEARANCE: f64 = 0.005;
+/// However fast the operator, a part on flat palms is carried no harder than this, m/s²: a third
+/// of what skin on steel holds (0.6 g), so that it does not slide off them.
+const CARRY_ACCELERATION: f64 = 2.0;
+/// The peak acceleration of a minimum-jerk move over a distance d in a time T, in d/T²: 10/√3.
+const MINIMUM_JERK_PEAK_ACCELERATION: f64 = 5.773_502_691_896_258;
+/// The palms come down to this above the stacking table at the pace of the other lowerings,
+/// then set the part down on it over as long again, m.
+const SET_DOWN: f64 = 0.01;
+/// Having set it down, the palms go on down beside the table to this below its top before they
+/// leave forwards, clear of the part's overhang, m.
+const BELOW_TABLE: f64 = 0.05;
 
 /// Where the operator is in its script.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,6 +153,8 @@ pub enum Stage {
     Regrasp,
     /// Palms pushing it back to the gauge stops.
     Push,
+    /// Taking the finished part off the press and laying it on the stacking table.
+    Remove,
     /// Done with the part.
     Done,
 }
@@ -163,8 +193,11 @@ pub fn touching(sim: &Simulation, last: &StepReport, a: &str, b: &str) -> bool {
 
 /// Interpolates two poses (translation linearly, rotation along the shortest arc).
 pub fn blend(a: &Pose, b: &Pose, s: f64) -> Pose {
-    let qa = UnitQuaternion::from_matrix(&a.rotation);
-    let qb = UnitQuaternion::from_matrix(&b.rotation);
+    // The direct conversion: the iterative `from_matrix`, started from the identity, can settle
+    // on the wrong rotation for a half turn, and every palm-up pose is one (a half turn about a
+    // horizontal axis): between two of them the hand was swung fingers up through the part.
+    let qa = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(a.rotation));
+    let qb = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(b.rotation));
     let q = qa.slerp(&qb, s);
     Pose::new(*q.to_rotation_matrix().matrix(), a.translation + (b.translation - a.translation) * s)
 }
@@ -204,6 +237,8 @@ pub struct HandRig {
     /// extent along the fingers (palm x), m: where a palm pushes on an edge.
     palm_pad_depth: f64,
     palm_pad_middle: f64,
+    /// The fingertips in the support posture, palm frame, m.
+    support_tips: [Vector3<f64>; 5],
     /// Lateral position (world x) of the hand, m.
     pub x: f64,
 }
@@ -216,6 +251,12 @@ fn palm_up() -> Matrix3<f64> {
 /// How far a hand pressing a sheet with its fingers is pitched fingertips down, rad: enough for
 /// the straight fingers' pulps to lie lower than the thumb, which stands palmar of the palm.
 const PRESS_PITCH: f64 = 0.6;
+
+/// A palm carrying a finished part is turned out about the vertical in steps of this, up to
+/// `MAX_YAW`, rad (turned further, the palm's pads lie across the part, the heel's hypothenar
+/// pad behind its centre of mass and the thumb in front: the part tipped back onto the die).
+const YAW_STEP: f64 = 0.05;
+const MAX_YAW: f64 = 1.4;
 
 /// Palm down, fingers along −y pitched `PRESS_PITCH` down.
 fn pressing_rotation() -> Matrix3<f64> {
@@ -246,7 +287,8 @@ impl HandRig {
         };
         let pulp_above_palm = -lowest_pad(&support, false)?;
         let palm_down_depth = -lowest_pad(&support, true)?;
-        let reach = hand.fingertip_positions(&support)?.iter().map(|p| p[0]).fold(0.0, f64::max);
+        let support_tips = hand.fingertip_positions(&support)?;
+        let reach = support_tips.iter().map(|p| p[0]).fold(0.0, f64::max);
         let pitched = pressing_rotation();
         let links = hand.forward_kinematics(&support)?;
         let mut pressing_depth: f64 = 0.0;
@@ -268,7 +310,20 @@ impl HandRig {
             return Err(RigError::Pads("no pad on the palm".into()));
         }
         let (palm_pad_depth, palm_pad_middle) = (depth, 0.5 * (along.0 + along.1));
-        Ok(Self { name, hand, support, pressing_depth, pressing_reach, pulp_above_palm, reach, palm_down_depth, palm_pad_depth, palm_pad_middle, x })
+        Ok(Self {
+            name,
+            hand,
+            support,
+            pressing_depth,
+            pressing_reach,
+            pulp_above_palm,
+            reach,
+            palm_down_depth,
+            palm_pad_depth,
+            palm_pad_middle,
+            support_tips,
+            x,
+        })
     }
 
     /// The fingertips' reach from the palm origin along the fingers, m.
@@ -279,6 +334,33 @@ impl HandRig {
     /// The palm pose that puts the pulps, palm up, at height `z` with the fingertips at `tip_y`.
     fn under(&self, tip_y: f64, z: f64) -> Pose {
         Pose::new(palm_up(), Vector3::new(self.x, tip_y + self.reach, z - self.pulp_above_palm))
+    }
+
+    /// The palm pose, palm up, that puts the middle of the palm's pads at (`x`, `y`) and the
+    /// pulps at height `z`, the fingers turned `yaw` (rad) from −y about the vertical, away from
+    /// the bed's centre: palms that carry a part under its centre of mass while their fingertips
+    /// keep clear of the die in front of which they came in.
+    fn under_turned_out(&self, y: f64, z: f64, yaw: f64) -> Pose {
+        let outwards = if self.x < 0.0 { -1.0 } else { 1.0 };
+        let rotation = prehensa_sim::se3::rotation_about_axis(&Vector3::z(), outwards * yaw) * palm_up();
+        let pad_middle = rotation * Vector3::new(self.palm_pad_middle, 0.0, 0.0);
+        Pose::new(rotation, Vector3::new(self.x - pad_middle.x, y - pad_middle.y, z - self.pulp_above_palm))
+    }
+
+    /// As [`Self::under_turned_out`], turned out no further than it takes for every fingertip
+    /// (the thumb's aside) to lie in front of `clear` (world y), in steps of `YAW_STEP`; turned
+    /// out by `MAX_YAW` and still short of it, moved forwards until they are.
+    fn under_clear_of(&self, y: f64, z: f64, clear: f64) -> Pose {
+        let shortfall = |pose: &Pose| self.support_tips.iter().skip(1).map(|tip| clear - pose.transform_point(tip).y).fold(f64::NEG_INFINITY, f64::max);
+        let mut pose = self.under_turned_out(y, z, 0.0);
+        for k in 0..=(MAX_YAW / YAW_STEP).ceil() as usize {
+            pose = self.under_turned_out(y, z, (k as f64 * YAW_STEP).min(MAX_YAW));
+            if shortfall(&pose) <= 0.0 {
+                return pose;
+            }
+        }
+        pose.translation.y += shortfall(&pose);
+        pose
     }
 
     /// The palm pose that stands the palm upright, fingers down, its palmar side towards the
@@ -325,6 +407,9 @@ impl HandRig {
     }
 }
 
+/// The hands' way-points (both palms' poses) and the time to reach each from the one before, s.
+type Ways = Vec<([Pose; 2], f64)>;
+
 /// The scripted operator of one part.
 pub struct ScriptedOperator {
     pub params: OperatorParams,
@@ -361,11 +446,18 @@ pub struct ScriptedOperator {
     push: [(f64, f64); 2],
     /// The further pushes made so far to square the part against the stops.
     squarings: usize,
+    /// Where the finished part goes, if anywhere.
+    stack: Option<crate::workstation::StackTable>,
+    /// The hands' ways taking it there: each way-point and the time to reach it from the last.
+    removal: Ways,
+    /// No fingertip of a palm taking the finished part off goes behind this (world y), m.
+    removal_clear: f64,
 }
 
 impl ScriptedOperator {
     /// An operator for a sheet of `depth` whose back edge starts `APPROACH` in front of the gauge
-    /// stops at `gauge_back` (world y), bottom on the die's shoulder plane `shoulder`.
+    /// stops at `gauge_back` (world y), bottom on the die's shoulder plane `shoulder`, laying the
+    /// finished part on `stack` if there is one.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         params: OperatorParams,
@@ -376,6 +468,7 @@ impl ScriptedOperator {
         depth: f64,
         gauge_back: f64,
         die_half_width: f64,
+        stack: Option<crate::workstation::StackTable>,
     ) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         let grip_jitter: f64 = rng.random_range(-0.005..0.005);
@@ -385,6 +478,7 @@ impl ScriptedOperator {
         // careless operator holds closer, at the die's edge.
         let margin = if params.carefulness >= 0.5 { 0.012 } else { 0.003 };
         let hold = die_half_width + margin + 0.5 * grip_jitter.abs();
+        let removal_clear = die_half_width + if params.carefulness >= 0.5 { CAREFUL_REMOVAL_CLEARANCE } else { CARELESS_REMOVAL_CLEARANCE };
         let withdraw_from = [Pose::identity(); 2];
         Self {
             params,
@@ -407,7 +501,47 @@ impl ScriptedOperator {
             resting: [Pose::identity(); 2],
             push: [(0.0, 0.0); 2],
             squarings: 0,
+            stack,
+            removal: Vec::new(),
+            removal_clear,
         }
+    }
+
+    /// The hands' ways removing the finished part to the stacking table, from where they
+    /// withdrew: round in front of its front edge, low; in under it, the palms' pads under its
+    /// centre of mass and the fingers turned out (`HandRig::under_clear_of`); up, lifting it off
+    /// the die and the supports; forward, no harder than `CARRY_ACCELERATION`, until its centre
+    /// of mass stands over the table's middle; down beside the table, which the part comes to lie
+    /// across, slowing to set it down; on down clear of it and out forwards. None without a table
+    /// or a part on the press.
+    fn removal_ways(&self, sim: &Simulation) -> Result<Option<Ways>, SimulationError> {
+        let Some(table) = self.stack else { return Ok(None) };
+        let (_, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
+        if !front.is_finite() {
+            return Ok(None);
+        }
+        let low = self.shoulder - SINK - 0.03;
+        let lifted = self.shoulder + REMOVE_LIFT;
+        let laid = table.top_centre.z - SINK;
+        let leg = self.duration(REGRASP_LEG);
+        // The palms' pads under the part's centre of mass, the fingers turned out as far as it
+        // takes to keep them `removal_clear` in front of the die (a bent part's centre of mass
+        // lies near the bend: palms reaching in straight, its weight lay on the fingertips, whose
+        // light phalanges made each step of the carry 5-18 ms).
+        let centre = crate::workstation::sheet_centre_of_mass(sim, &self.sheet)?;
+        let at = |z: f64, forward: f64| self.rigs.each_ref().map(|rig| rig.under_clear_of(centre.y + forward, z, self.removal_clear + forward));
+        let carry = table.top_centre.y - centre.y;
+        Ok(Some(vec![
+            (self.withdraw_from, 0.0),
+            (self.rigs.each_ref().map(|rig| rig.under(front + 0.1, low)), leg),
+            (at(low, 0.0), leg),
+            (at(lifted, 0.0), self.duration(LOWER)),
+            (at(lifted, carry), self.duration(CARRY_AWAY).max((MINIMUM_JERK_PEAK_ACCELERATION * carry.abs() / CARRY_ACCELERATION).sqrt())),
+            (at(table.top_centre.z + SET_DOWN, carry), self.duration(LOWER)),
+            (at(laid, carry), self.duration(LOWER)),
+            (at(table.top_centre.z - BELOW_TABLE, carry), self.duration(LOWER)),
+            (at(table.top_centre.z - BELOW_TABLE, carry + 0.15), self.duration(WITHDRAW)),
+        ]))
     }
 
     /// For each hand, the part's gap to the stops at the gauge finger nearest that hand, m
@@ -572,7 +706,13 @@ impl ScriptedOperator {
                 if s >= 1.0 && cycle.phase != CyclePhase::Stroke {
                     self.withdraw_from = poses;
                     if cycle.phase == CyclePhase::Finished {
-                        self.advance(Stage::Done, t);
+                        match self.removal_ways(sim)? {
+                            Some(ways) => {
+                                self.removal = ways;
+                                self.advance(Stage::Remove, t);
+                            }
+                            None => self.advance(Stage::Done, t),
+                        }
                     } else {
                         // The next bend: its flange's outer face (what of the part lies below the
                         // gauge fingers' tops at its back) is to go to the stops, the part pushed
@@ -632,11 +772,19 @@ impl ScriptedOperator {
                     }
                 }
             }
+            Stage::Remove => {
+                let (k, s) = self.removal_leg(elapsed);
+                poses = [0, 1].map(|i| blend(&self.removal[k].0[i], &self.removal[k + 1].0[i], minimum_jerk(s)));
+                if k + 2 == self.removal.len() && s >= 1.0 {
+                    self.withdraw_from = poses;
+                    self.advance(Stage::Done, t);
+                }
+            }
             Stage::Done => {
                 poses = self.withdraw_from;
             }
         }
-        if !matches!(self.stage, Stage::Withdraw | Stage::Regrasp | Stage::Done) {
+        if !matches!(self.stage, Stage::Withdraw | Stage::Regrasp | Stage::Remove | Stage::Done) {
             self.withdraw_from = poses;
         }
         // After a protective device's stop (latched), the operator resets the machine once the
@@ -688,6 +836,20 @@ impl ScriptedOperator {
         to.translation.y = from.translation.y + out * (to.translation.y - from.translation.y);
         to.translation.x = from.translation.x;
         to
+    }
+
+    /// The leg of the removal `elapsed` after it began (the way-point it leaves) and how far along
+    /// it (0–1).
+    fn removal_leg(&self, elapsed: f64) -> (usize, f64) {
+        let mut start = 0.0;
+        for k in 0..self.removal.len().saturating_sub(1) {
+            let duration = self.removal[k + 1].1;
+            if elapsed < start + duration || k + 2 == self.removal.len() {
+                return (k, ((elapsed - start) / duration.max(1e-9)).clamp(0.0, 1.0));
+            }
+            start += duration;
+        }
+        (0, 0.0)
     }
 
     /// The world pose of the sheet's front segment (the one the hands hold).
@@ -744,6 +906,7 @@ impl Operator for ScriptedOperator {
             Stage::Withdraw => "withdraw",
             Stage::Regrasp => "hands to the part's front edge",
             Stage::Push => "push it to the gauges",
+            Stage::Remove => "remove and stack",
             Stage::Done => "done",
         }
     }
@@ -764,6 +927,45 @@ pub fn danger_distance(p: &Vector3<f64>, half_width: f64, half_length: f64, bott
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_blend_between_palm_up_poses_keeps_the_palm_up() {
+        // Every palm-up pose is a half turn; the iterative rotation extraction took one of these
+        // for the identity and swung the hand fingers up through the part it went to carry.
+        let flat = Pose::new(palm_up(), Vector3::zeros());
+        for yaw in [0.3, 1.2, std::f64::consts::FRAC_PI_2, -1.2] {
+            let turned = Pose::new(prehensa_sim::se3::rotation_about_axis(&Vector3::z(), yaw) * palm_up(), Vector3::zeros());
+            for k in 0..=10 {
+                let s = k as f64 / 10.0;
+                let r = blend(&flat, &turned, s).rotation;
+                assert!((r.column(2) - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12, "yaw {yaw} at {s}: {r}");
+                assert!(r.column(0).z.abs() < 1e-12);
+            }
+            assert!((blend(&flat, &turned, 1.0).rotation - turned.rotation).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn palms_under_a_centre_of_mass_turn_their_fingers_out_clear_of_the_die() {
+        for (name, side, x) in [(RIGHT, prehensa_hand::Side::Right, -0.21), (LEFT, prehensa_hand::Side::Left, 0.21)] {
+            let rig = HandRig::new(name, Hand::default_hand(side), x).unwrap();
+            let tips = |pose: &Pose| rig.support_tips.iter().skip(1).map(|t| pose.transform_point(t)).collect::<Vec<_>>();
+            // Straight in, the fingertips of a palm centred 0.13 m in front of the die axis lie
+            // behind 0.05 m (over the die); turned out, they clear it, the palm still up and its
+            // pads' middle where it was asked.
+            let straight = rig.under_turned_out(0.13, 1.0, 0.0);
+            assert!(tips(&straight).iter().any(|p| p.y < 0.05));
+            let pose = rig.under_clear_of(0.13, 1.0, 0.05);
+            assert!(tips(&pose).iter().all(|p| p.y >= 0.05 - 1e-12), "{:?}", tips(&pose));
+            assert!((pose.rotation.column(2) - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
+            let pad_middle = pose.transform_point(&Vector3::new(rig.palm_pad_middle, 0.0, 0.0));
+            assert!((pad_middle.x - x).abs() < 1e-12 && (pad_middle.y - 0.13).abs() < 1e-12);
+            assert!(tips(&pose).iter().all(|p| p.x.abs() > x.abs()), "turned outwards, away from the bed's centre");
+            // Turned out as far as it goes, a line it cannot clear is met by moving forwards.
+            let far = rig.under_clear_of(0.13, 1.0, 0.3);
+            assert!(tips(&far).iter().all(|p| p.y >= 0.3 - 1e-12));
+        }
+    }
 
     #[test]
     fn minimum_jerk_is_smooth_and_bounded() {

@@ -20,14 +20,16 @@ use crate::crush::{CrushEvent, CrushMonitor, Gap};
 use crate::cycle::{BendRecord, BendingCycle, CycleError, CyclePhase};
 use crate::devices::{device_checks, DeviceCheck, DeviceKind, DeviceState, SafetySystem, Trip};
 use crate::haptic::HapticOperator;
-use crate::operator::{danger_distance, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
+use crate::operator::{danger_distance, touching, HandRig, Operator, RigError, ScriptedOperator, LEFT, RIGHT};
 use crate::operator_recording::{DrivenOperator, FrameReplay, FrameSink, HandDriver, OperatorFrame, RecordingOperator};
 use crate::ram::RamPhase;
 use crate::risk::{hrn_band, DangerZone, RamHazard, RiskMonitor, RiskSample};
 use crate::scenario::Scenario;
 use crate::sides::Sides;
 pub use crate::trial_summary::{event_json, summary_json, trip_json, verdict};
-use crate::workstation::{gaps_at_gauge_fingers, punch_half_width, punch_tip_height, scene, shoulder_height, WorkstationError, SHEET};
+use crate::workstation::{
+    gaps_at_gauge_fingers, punch_half_width, punch_tip_height, scene, shoulder_height, stack_table, WorkstationError, SHEET, STACK_TABLE,
+};
 
 /// The fingers, in the order of `fingertip_positions`.
 pub const FINGERS: [&str; 5] = ["thumb", "index", "middle", "ring", "little"];
@@ -154,13 +156,19 @@ pub struct DeviceRecord {
     pub largest_stretch: f64,
 }
 
+/// A part at rest on the stacking table moves slower than this, m/s.
+const STACKED_SPEED: f64 = 0.01;
+
 /// What a trial found.
 #[derive(Clone, Debug)]
 pub struct TrialResult {
     pub bends: Vec<BendRecord>,
     pub misplaced_bends: usize,
-    /// Whether the sheet fell off the workstation.
+    /// Whether the sheet fell off the workstation (below the die and the stacking table).
     pub sheet_dropped: bool,
+    /// Whether the part ended lying on the stacking table, out of the hands and at rest (None:
+    /// a trial without a table, the part held by a force-feedback arm).
+    pub stacked: Option<bool>,
     /// The sheet's back edge from the gauge stops when the pedal was pressed, m (None: never).
     pub placement_error: Option<f64>,
     /// Per pedal (one per bend), how far what meets the gauges (the back edge, then the last
@@ -279,6 +287,10 @@ pub struct Trial<'s> {
     hand_arts: [usize; 2],
     carry: (f64, usize),
     ended: bool,
+    /// Whether the workstation has a stacking table, and the lowest surface a part rests on
+    /// (the die's shoulder plane or the table's top), m.
+    stacks: bool,
+    lowest_rest: f64,
     start: Instant,
     recording: FrameSink,
     driver: Option<Rc<RefCell<dyn HandDriver>>>,
@@ -331,10 +343,20 @@ impl<'s> Trial<'s> {
             (DeviceKind::TwoHand(c), DeviceState::Active | DeviceState::Misaligned { .. }) => Some(c.buttons),
             _ => None,
         });
+        // The hands carry a finished part to the stacking table (an arm holds its part throughout).
+        let stack = device.is_none().then(|| stack_table(machine, scenario.operator.hands_apart));
         let scripted: Box<dyn Operator> = match &device {
-            None => {
-                Box::new(ScriptedOperator::new(params, rigs, part.multibody(SHEET)?, zs, part.thickness, part.depth, -first.gauge_x, 0.5 * machine.die.width))
-            }
+            None => Box::new(ScriptedOperator::new(
+                params,
+                rigs,
+                part.multibody(SHEET)?,
+                zs,
+                part.thickness,
+                part.depth,
+                -first.gauge_x,
+                0.5 * machine.die.width,
+                stack,
+            )),
             Some(coupling) => Box::new(HapticOperator::new(scenario.operator.params.clone(), rigs, part, coupling.clone(), zs, -first.gauge_x)?),
         };
         let recording: FrameSink = Rc::default();
@@ -352,7 +374,7 @@ impl<'s> Trial<'s> {
                 Box::new(RecordingOperator::new(Box::new(DrivenOperator::new(scripted, driver)), recording.clone()))
             }
         };
-        let mut sc = scene(machine, part, operator.sheet_start(), device, (first.gauge_x, first.gauge_r), scenario.timestep)?;
+        let mut sc = scene(machine, part, operator.sheet_start(), device, (first.gauge_x, first.gauge_r), stack.as_ref(), scenario.timestep)?;
         let initial = operator.initial();
         for (rig, (pose, _)) in operator.rigs().iter().zip(&initial) {
             sc.add_hand(rig.name, rig.hand.clone(), FingerControl::JointPd, 1.0, 1.0, *pose);
@@ -370,6 +392,7 @@ impl<'s> Trial<'s> {
             bends: Vec::new(),
             misplaced_bends: 0,
             sheet_dropped: false,
+            stacked: None,
             placement_error: None,
             placement_errors: Vec::new(),
             taken_back: None,
@@ -433,6 +456,8 @@ impl<'s> Trial<'s> {
             hand_arts,
             carry: (0.0, 0),
             ended: false,
+            stacks: stack.is_some(),
+            lowest_rest: stack.map_or(zs, |s| s.top_centre.z.min(zs)),
             start: Instant::now(),
             recording,
             driver: driver_counts,
@@ -535,7 +560,7 @@ impl<'s> Trial<'s> {
         result.largest_contact_force = report.contacts.iter().map(|c| c.force).fold(result.largest_contact_force, f64::max);
         // Measurements.
         let (root, q, _) = self.sim.articulated_state(SHEET)?;
-        if root.translation.z < zs - 0.05 {
+        if root.translation.z < self.lowest_rest - 0.05 {
             result.sheet_dropped = true;
         }
         let fold = q.get(self.cycle.last_folded_hinge()).copied().unwrap_or(0.0);
@@ -648,6 +673,18 @@ impl<'s> Trial<'s> {
         }
         let weight = scenario.part.mass() * 9.81;
         result.carried_fraction = if self.carry.1 > 0 { self.carry.0 / self.carry.1 as f64 / weight } else { 0.0 };
+        if self.stacks {
+            // The root twist (root frame) and the hinges' rates: all but still.
+            let (_, _, v) = self.sim.articulated_state(SHEET)?;
+            let speed = v.get(..3).map_or(f64::INFINITY, |linear| linear.iter().map(|x| x * x).sum::<f64>().sqrt());
+            let table = format!("world/{STACK_TABLE}");
+            let on_table = self.report.contacts.iter().filter(|c| c.force > 0.0).any(|c| {
+                let (a, b) = self.sim.contact_sides(c);
+                (a.starts_with("sheet/") && b == table) || (b.starts_with("sheet/") && a == table)
+            });
+            let in_hands = [RIGHT, LEFT].iter().any(|hand| touching(&self.sim, &self.report, SHEET, hand));
+            result.stacked = Some(on_table && !in_hands && speed < STACKED_SPEED);
+        }
         result.wall = self.start.elapsed().as_secs_f64();
         result.simulated = self.sim.time();
         result.bends = self.cycle.records.clone();

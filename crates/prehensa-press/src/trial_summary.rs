@@ -86,6 +86,7 @@ pub fn summary_json(scenario: &Scenario, result: &TrialResult) -> serde_json::Va
         "misplaced_bends": result.misplaced_bends,
         "bends": bends,
         "sheet_dropped": result.sheet_dropped,
+        "part_stacked": result.stacked,
         "placement_error_mm": result.placement_error.map(|e| e * 1e3),
         "sheet_taken_back_mm": result.taken_back.map(|e| e * 1e3),
         "smallest_fingertip_distance_mm": {"right": distances(0), "left": distances(1), "overall": result.smallest_fingertip_distance() * 1e3},

@@ -1,6 +1,7 @@
-//! The workstation as a scene for the step: floor, frame uprights, the die on the bed and the
-//! front sheet supports (fixed), the punch on the ram and the back-gauge fingers (assemblies the
-//! controllers move, infinitely massive to what they push), and the sheet (a hinged chain).
+//! The workstation as a scene for the step: floor, frame uprights, the die on the bed, the
+//! front sheet supports and the stacking table in front of them (fixed), the punch on the ram
+//! and the back-gauge fingers (assemblies the controllers move, infinitely massive to what they
+//! push), and the sheet (a hinged chain).
 //!
 //! World frame: x along the bed (0 at its centre), y from the die axis towards the operator,
 //! z up from the floor. The die's shoulder plane is at `shoulder_height`.
@@ -20,6 +21,39 @@ pub const RAM: &str = "ram";
 pub const BACK_GAUGE: &str = "back_gauge";
 pub const SHEET: &str = "sheet";
 pub const DIE: &str = "die";
+pub const STACK_TABLE: &str = "stack_table";
+
+/// The stacking table's top below the die's shoulder plane, m: low enough that the hands' ways
+/// round the part's front edge between bends pass over it.
+const STACK_BELOW_SHOULDER: f64 = 0.12;
+/// Its depth (y), m, and how far its near edge stands in front of the sheet supports' ends, m.
+const STACK_DEPTH: f64 = 0.3;
+const STACK_BEYOND_SUPPORTS: f64 = 0.07;
+/// How much narrower than the distance between the hands it is, m: the palms that carry a part
+/// to it go down beside it, the part left lying across it.
+const STACK_PALM_CLEARANCE: f64 = 0.12;
+
+/// Where finished parts are stacked: a table (a box from the floor) in front of the machine,
+/// centred on the bed, narrower than the operator's hands are apart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StackTable {
+    /// The middle of its top, world, m.
+    pub top_centre: Vector3<f64>,
+    /// Its width (x) and depth (y), m.
+    pub width: f64,
+    pub depth: f64,
+}
+
+/// The stacking table of `machine` for an operator whose hands are `hands_apart` (m).
+pub fn stack_table(machine: &Machine, hands_apart: f64) -> StackTable {
+    let supports_end = 0.5 * machine.die.width + machine.supports.iter().map(|s| s.length).fold(0.0, f64::max);
+    let near = supports_end + STACK_BEYOND_SUPPORTS;
+    StackTable {
+        top_centre: Vector3::new(0.0, near + 0.5 * STACK_DEPTH, shoulder_height(machine) - STACK_BELOW_SHOULDER),
+        width: (hands_apart - STACK_PALM_CLEARANCE).max(0.05),
+        depth: STACK_DEPTH,
+    }
+}
 
 /// Segments per quarter circle of a rounded tool edge.
 const ARC_SEGMENTS: usize = 6;
@@ -139,13 +173,15 @@ fn boxed(name: &str, size: Vector3<f64>, centre: Vector3<f64>) -> SceneFixed {
 
 /// The scene of `machine` with the sheet `part` (hinges held by drives of `hinge_stiffness`,
 /// N·m/rad, critically damped for its flanges) at `sheet_pose`, held by a force-feedback arm's
-/// `device` coupling if any, the ram at top dead centre and the gauges at (x, r).
+/// `device` coupling if any, the ram at top dead centre, the gauges at (x, r) and the `stack`
+/// table if any.
 pub fn scene(
     machine: &Machine,
     part: &Part,
     sheet_pose: Pose,
     device: Option<prehensa_hand::scene::DeviceCoupling>,
     gauge: (f64, f64),
+    stack: Option<&StackTable>,
     timestep: f64,
 ) -> Result<Scene, WorkstationError> {
     let mut scene = Scene { timestep, ..Scene::new() };
@@ -179,6 +215,11 @@ pub fn scene(
         let size = Vector3::new(s.width, s.length, 0.02);
         let centre = Vector3::new(s.position, 0.5 * machine.die.width + 0.5 * s.length, zs - 0.01);
         scene.add_fixed(boxed(&format!("support{i}"), size, centre));
+    }
+    if let Some(table) = stack {
+        let height = table.top_centre.z;
+        let centre = Vector3::new(table.top_centre.x, table.top_centre.y, 0.5 * height);
+        scene.add_fixed(boxed(STACK_TABLE, Vector3::new(table.width, table.depth, height), centre));
     }
     let punch = MeshShape::prism("punch", &punch_profile(&machine.punch), machine.punch.length).map_err(|e| WorkstationError::Tool(e.to_string()))?;
     let (ram, _) = ram_pose(machine, 0.0, 0.0);
@@ -240,6 +281,21 @@ pub fn segment_pose(
     let (root, q, _) = sim.articulated_state(SHEET)?;
     let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
     Ok(root.compose(&poses[index]))
+}
+
+/// The world centre of mass of the sheet `chain` (all its segments), m.
+pub fn sheet_centre_of_mass(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+) -> Result<Vector3<f64>, prehensa_hand::simulation::SimulationError> {
+    let (root, q, _) = sim.articulated_state(SHEET)?;
+    let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
+    let (mut moment, mut mass) = (Vector3::zeros(), 0.0);
+    for (body, pose) in chain.bodies().iter().zip(&poses) {
+        moment += body.inertia.mass * root.compose(pose).transform_point(&body.inertia.com);
+        mass += body.inertia.mass;
+    }
+    Ok(if mass > 0.0 { moment / mass } else { root.translation })
 }
 
 /// The rearmost and foremost world y of the sheet `chain`'s segment corners that pass `keep`,
@@ -312,7 +368,7 @@ pub fn gaps_at_gauge_fingers(
     machine.back_gauge.finger_positions.iter().map(|&x| Ok((x, sheet_edges_at(sim, chain, |p| p.z < top, x)?.0 + gauge_x))).collect()
 }
 
-/// The largest force one contact presses on the sheet with before the sheet gives way, N: the
+/// The largest force any one body presses on a sheet segment with before the sheet gives way, N: the
 /// force that air-bends the whole part across the machine's die (`bending::bending_force`).
 /// The rigid segments bend only on their hinges; where the tools meet them elsewhere — a part
 /// placed off its line, the punch on a flange's edge — a real sheet deforms, and without a

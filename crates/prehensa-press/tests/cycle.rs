@@ -8,7 +8,7 @@ use prehensa_press::cycle::{Bend, BendingCycle, CyclePhase, OperatorCommand};
 use prehensa_press::devices::SafetyOutput;
 use prehensa_press::machine_file::default_machine;
 use prehensa_press::sheet::Part;
-use prehensa_press::workstation::{scene, shoulder_height, SHEET};
+use prehensa_press::workstation::{scene, sheet_centre_of_mass, shoulder_height, SHEET};
 use prehensa_sim::step::StepReport;
 use prehensa_sim::Pose;
 
@@ -20,9 +20,13 @@ fn one_bend_reaches_its_angle_on_the_die() {
     // Flat on the shoulders, the bend line on the die axis, the back edge on the gauge's stops.
     let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.15, zs + 0.5 * part.thickness));
     let gauge = (0.15, 0.0);
-    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, gauge, 1e-3).unwrap()).unwrap();
+    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, gauge, None, 1e-3).unwrap()).unwrap();
     let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, gauge).unwrap();
+    // Flat, its centre of mass is the sheet's middle: over the die axis, in its mid-plane.
+    let chain = part.multibody(SHEET).unwrap();
+    let centre = sheet_centre_of_mass(&sim, &chain).unwrap();
+    assert!((centre - Vector3::new(0.0, 0.0, zs + 0.5 * part.thickness)).norm() < 1e-12, "{centre}");
     let mut report = StepReport::default();
     let mut highest_front: f64 = 0.0;
     let mut lowest_root = f64::INFINITY;
@@ -48,6 +52,18 @@ fn one_bend_reaches_its_angle_on_the_die() {
     // shoulder plane) and the front flange rose by about its length × sin 45°.
     assert!(lowest_root > zs - 0.02, "{lowest_root} vs {zs}");
     assert!(highest_front - zs > 0.1, "front edge rose {:.3} m", highest_front - zs);
+    // Bent in its middle, the centre of mass is halfway between its two equal flanges' middles,
+    // each 0.075 m from the bend line along its flange and half the thickness below the hinge
+    // (on the bend line's top face): above the hinge by 0.075 sin(fold/2) − t/2 cos(fold/2).
+    let centre = sheet_centre_of_mass(&sim, &chain).unwrap();
+    let (root, q, _) = sim.articulated_state(SHEET).unwrap();
+    let hinge = root.compose(&prehensa_sim::kinematics::forward_kinematics(&chain, q)[1]);
+    let half = 0.5 * q[0].abs();
+    // Along the bisector of the two flanges' top-face normals.
+    let bisector = (root.rotation.column(2) + hinge.rotation.column(2)).normalize();
+    let expected = hinge.translation + bisector * (0.075 * half.sin() - 0.5 * part.thickness * half.cos());
+    println!("centre of mass {centre}, expected {expected}, fold {:.3} rad", q[0]);
+    assert!((centre - expected).norm() < 1e-6, "{centre} against {expected}");
 }
 
 #[test]
@@ -57,7 +73,7 @@ fn a_sheet_off_the_gauges_stops_the_stroke_as_misplaced() {
     let zs = shoulder_height(&machine);
     // The bend line 20 mm in front of the punch: nobody pushed the sheet to the stops.
     let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.13, zs + 0.5 * part.thickness));
-    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, (0.15, 0.0), 1e-3).unwrap()).unwrap();
+    let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, (0.15, 0.0), None, 1e-3).unwrap()).unwrap();
     let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, (0.15, 0.0)).unwrap();
     let mut report = StepReport::default();

@@ -110,7 +110,7 @@ fn a_scenario_names_database_entries() {
 }
 
 fn short_trial() -> (Scenario, prehensa_press::trial::TrialResult) {
-    let text = std::fs::read_to_string(scenarios_dir().join("careful-single-bend.toml")).unwrap().replace("duration_s = 8.0", "duration_s = 0.3");
+    let text = std::fs::read_to_string(scenarios_dir().join("careful-single-bend.toml")).unwrap().replace("duration_s = 11.0", "duration_s = 0.3");
     let scenario = parse_scenario(&text, "short", &scenarios_dir()).unwrap();
     let result = run_trial(&scenario, |_| {}).unwrap();
     (scenario, result)

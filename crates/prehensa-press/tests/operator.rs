@@ -33,6 +33,9 @@ fn careful_operator_places_bends_and_keeps_clear() {
     assert!((b.reached_angle - b.programmed_angle).abs().to_degrees() < 1.0);
     assert!(t.smallest_fingertip_distance() > 0.005, "the fingertips stay out of the zone under the punch");
     assert!(!t.sheet_dropped);
+    // Then carried off the press on the palms and left at rest on the stacking table.
+    assert_eq!(t.stacked, Some(true));
+    assert!(t.simulated < s.duration, "the trial ends once the part is stacked and the hands are away");
 }
 
 #[test]
@@ -49,7 +52,7 @@ fn careless_operator_rides_the_rising_flange() {
     assert!(t.flange_on_hands > 1.0, "the rising flange pushes the hands");
     assert!(t.smallest_fingertip_distance() < 0.005, "closer to the tools than the careful operator");
     assert!((b.reached_angle - b.programmed_angle).abs().to_degrees() < 1.0);
-    assert!(!t.sheet_dropped);
+    assert!(!t.sheet_dropped && t.stacked == Some(true));
 }
 
 #[test]
@@ -78,6 +81,7 @@ fn both_hands_carry_the_large_part_to_the_gauges() {
     assert!(t.carried_fraction > 0.5, "the hands carry most of it");
     assert!(t.placement_error.unwrap() < 0.002 && !t.sheet_dropped);
     assert!((b.reached_angle - b.programmed_angle).abs().to_degrees() < 1.0);
+    assert_eq!(t.stacked, Some(true), "both hands take the bent part to the stacking table");
 }
 
 #[test]
@@ -97,6 +101,9 @@ fn careful_operator_makes_three_bends_gauged_on_each_flange() {
     assert_eq!(t.bends.len(), 3);
     assert!(t.placement_errors.iter().all(|e| *e < 3e-4), "{:?}", t.placement_errors);
     assert!(!t.sheet_dropped && t.misplaced_bends == 0);
+    // The finished channel, its centre of mass near its last bend, is carried on the palms
+    // (fingers turned out, clear of the die) to the stacking table.
+    assert_eq!(t.stacked, Some(true));
     assert!(t.smallest_fingertip_distance() > 0.005, "the careful hands keep out of the zone");
     // No contact presses harder than the force that bends the sheet (the tools squeezing the
     // rigid sheet off its lines reached meganewtons).

@@ -19,7 +19,7 @@ fn outcome(mut summary: serde_json::Value) -> serde_json::Value {
 fn a_recorded_trial_replays_bit_for_bit() {
     let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     // The careless operator on the unguarded press, up to just after the injury.
-    let text = std::fs::read_to_string(folder.join("careless-unguarded-injury.toml")).unwrap().replace("duration_s = 12.0", "duration_s = 4.2");
+    let text = std::fs::read_to_string(folder.join("careless-unguarded-injury.toml")).unwrap().replace("duration_s = 15.0", "duration_s = 4.2");
     let scenario = parse_scenario(&text, "careless-unguarded-injury (4.2 s)", &folder).unwrap();
     let (recorded, frames) = run_trial_with(&scenario, OperatorSource::Recorded, |_| {}).unwrap();
     assert!(!recorded.events.is_empty(), "the recorded trial has its injury");

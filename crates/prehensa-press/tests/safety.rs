@@ -289,8 +289,11 @@ fn with_a_two_hand_control_both_hands_are_on_its_actuators_for_the_stroke() {
     let t = run(&scenario("careless-two-hand.toml"));
     assert!(t.device_checks[0].passed, "{:?}", t.device_checks);
     assert!(t.events.is_empty() && t.trips.is_empty(), "{:?} {:?}", t.events, t.trips);
-    assert!(t.smallest_fingertip_distance() > 0.005, "the careless hands never reach the zone");
+    // The careless hands never come near the zone during the stroke: they are on the actuators
+    // (afterwards, taking the part off with the ram open, their fingertips come to the die).
     let b = &t.bends[0];
+    let stroke = t.timeline.iter().filter(|x| x.time >= b.started_at && x.time <= b.finished_at);
+    assert!(stroke.clone().count() > 100 && stroke.clone().all(|x| x.fingertip_distance > 0.005), "the careless hands never reach the zone during the stroke");
     assert!(b.finished_at.is_finite() && (b.reached_angle - b.programmed_angle).abs().to_degrees() < 1.0, "{b:?}");
 }
 

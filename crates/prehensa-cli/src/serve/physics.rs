@@ -654,7 +654,7 @@ mod tests {
     fn a_stored_trial_driven_by_devices_is_not_replayed() {
         let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/careful-single-bend.toml"))
             .unwrap()
-            .replace("duration_s = 8.0", "duration_s = 0.1");
+            .replace("duration_s = 11.0", "duration_s = 0.1");
         let scenario = prehensa_press::scenario::parse_scenario(
             &text,
             "careful-single-bend (short)",
