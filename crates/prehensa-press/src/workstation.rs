@@ -368,7 +368,7 @@ pub fn gaps_at_gauge_fingers(
     machine.back_gauge.finger_positions.iter().map(|&x| Ok((x, sheet_edges_at(sim, chain, |p| p.z < top, x)?.0 + gauge_x))).collect()
 }
 
-/// The largest force any one body presses on a sheet segment with before the sheet gives way, N: the
+/// The largest force one contact presses on the sheet with before the sheet gives way, N: the
 /// force that air-bends the whole part across the machine's die (`bending::bending_force`).
 /// The rigid segments bend only on their hinges; where the tools meet them elsewhere — a part
 /// placed off its line, the punch on a flange's edge — a real sheet deforms, and without a
