@@ -31,6 +31,34 @@ pub struct Bend {
     pub gauge_r: f64,
     /// The programmed included angle, rad.
     pub angle: f64,
+    /// How the operator turns the part before this bend.
+    pub turn: Turn,
+}
+
+/// How the part is turned between two bends (the bending programme's "flange to turn").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Turn {
+    /// As it lies after the bend before: gauged on the same side.
+    #[default]
+    None,
+    /// End for end, about the vertical: the edge that was at the front goes to the gauges, the
+    /// flanges still standing up (a U channel's second flange).
+    EndForEnd,
+}
+
+impl Turn {
+    /// The programme file's word for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Turn::None => "none",
+            Turn::EndForEnd => "end_for_end",
+        }
+    }
+
+    /// Parsed from the programme file's word.
+    pub fn parse(text: &str) -> Option<Self> {
+        [Turn::None, Turn::EndForEnd].into_iter().find(|t| t.name() == text)
+    }
 }
 
 /// Where the cycle is.

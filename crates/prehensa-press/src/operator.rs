@@ -33,7 +33,15 @@
 //! mass, which a bent part has near the bend, the fingers turned out about the vertical just as
 //! far as keeps the fingertips in front of the die (reaching in straight, the palms lay in front
 //! of the centre of mass and the part's weight on the fingertips' light phalanges made each step
-//! 5–18 ms). Not yet: turning the part over or end for end between bends.
+//! 5–18 ms).
+//!
+//! A bend programmed with an end-for-end turn (`Turn::EndForEnd`) has the part turned about the
+//! vertical before it, on the stacking table (`turn_ways`): taken off the press as a finished
+//! part is and set down on the table; turned a quarter turn twice, each time lifted on the palms
+//! under its sides where they overhang the table, turned on them about its centre of mass and set
+//! down again, the hands going out and round to its new sides (a half turn in one go would cross
+//! the arms); then carried back onto the die and the supports, short of the stops, and pushed to
+//! them by its front edge as after any bend.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use prehensa_hand::anatomy::{dof_index, Finger};
@@ -44,7 +52,7 @@ use prehensa_sim::Pose;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::cycle::{BendingCycle, CyclePhase, OperatorCommand};
+use crate::cycle::{BendingCycle, CyclePhase, OperatorCommand, Turn};
 use crate::ram::RamPhase;
 
 /// How the operator behaves.
@@ -133,6 +141,24 @@ const SET_DOWN: f64 = 0.01;
 /// Having set it down, the palms go on down beside the table to this below its top before they
 /// leave forwards, clear of the part's overhang, m.
 const BELOW_TABLE: f64 = 0.05;
+/// A part carried back from the stacking table after a turn is laid on the die this far in front
+/// of the stops, then pushed to them, m.
+const SHORT_OF_STOPS: f64 = 0.02;
+/// The palms' pads' middles lie this far inside a part's side edges when they lift it to turn it
+/// or carry it back, m: each thumb, palmar of the palm, past the edge, as when the part is carried
+/// to the gauges (a thumb under the part took its weight and tipped it).
+const TURN_GRIP_INSIDE: f64 = 0.04;
+/// And at least this far outside the stacking table's edges, m: beside it, and, the part turned a
+/// quarter turn on them, in front of and behind it (a palm half a hand's width, 45 mm, and room).
+const TURN_GRIP_OUTSIDE: f64 = 0.06;
+/// A part set down on the stacking table, or lifted off it, clears the sheet supports' ends and
+/// undersides by this, m.
+const SUPPORTS_CLEARANCE: f64 = 0.03;
+/// Where a part is slid in under the supports' ends on its way down onto the table: this above
+/// the table, m.
+const SLIDE_ABOVE: f64 = 0.02;
+/// A quarter turn of the part on the palms, s at speed 1.
+const TURN: f64 = 1.6;
 
 /// Where the operator is in its script.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -153,6 +179,8 @@ pub enum Stage {
     Regrasp,
     /// Palms pushing it back to the gauge stops.
     Push,
+    /// Turning the part for the next bend on the stacking table.
+    Turn,
     /// Taking the finished part off the press and laying it on the stacking table.
     Remove,
     /// Done with the part.
@@ -407,8 +435,57 @@ impl HandRig {
     }
 }
 
-/// The hands' way-points (both palms' poses) and the time to reach each from the one before, s.
-type Ways = Vec<([Pose; 2], f64)>;
+/// A leg of the hands' way: where both palms go, and in how long, s; straight (poses blended),
+/// or round the vertical through a point by an angle (rad), as a part turned on them.
+#[derive(Clone, Copy, Debug)]
+struct Leg {
+    to: [Pose; 2],
+    duration: f64,
+    about: Option<(Vector3<f64>, f64)>,
+}
+
+/// The hands' way: the first leg's `to` is where it starts.
+type Ways = Vec<Leg>;
+
+/// A straight leg.
+fn leg(to: [Pose; 2], duration: f64) -> Leg {
+    Leg { to, duration, about: None }
+}
+
+/// `pose` turned by `angle` (rad) about the vertical through `centre`.
+fn turned_about(pose: &Pose, centre: &Vector3<f64>, angle: f64) -> Pose {
+    let turn = prehensa_sim::se3::rotation_about_axis(&Vector3::z(), angle);
+    Pose::new(turn * pose.rotation, centre + turn * (pose.translation - centre))
+}
+
+/// How far from a part's centre of mass the palms' pads lift it by its sides on the stacking
+/// table, m, for a part reaching `half_across` (m) either side: `TURN_GRIP_INSIDE` of its edges,
+/// and `TURN_GRIP_OUTSIDE` of the table's sides, front and back, whichever is further.
+fn side_reach(half_across: f64, table: &crate::workstation::StackTable) -> f64 {
+    (half_across - TURN_GRIP_INSIDE).max(0.5 * table.width.max(table.depth) + TURN_GRIP_OUTSIDE)
+}
+
+/// Whether an operator with the hands `hands_apart` (m) can turn `part` end for end on the
+/// stacking table before its bend `bend` (the part then bent on its lines before it): lifted on
+/// the palms under its sides (`side_reach`) across its width and, after the first quarter turn,
+/// across its longest flat stretch, the pads inside its edges and outside the table's.
+pub fn turn_grip(part: &crate::sheet::Part, bend: usize, hands_apart: f64) -> Result<(), String> {
+    let table = crate::workstation::stack_table_size(hands_apart);
+    let needed = table.0.max(table.1) + 2.0 * (TURN_GRIP_INSIDE + TURN_GRIP_OUTSIDE);
+    let flat = part.longest_flat(bend);
+    if part.width.min(flat) < needed {
+        return Err(format!(
+            "expected a part at least {:.0} mm across both ways to turn end for end on the stacking table ({:.0} × {:.0} mm for hands {:.0} mm apart; the palms lift it by its sides beyond the table), got {:.0} mm wide and {:.0} mm across its longest flat stretch",
+            needed * 1e3,
+            table.0 * 1e3,
+            table.1 * 1e3,
+            hands_apart * 1e3,
+            part.width * 1e3,
+            flat * 1e3
+        ));
+    }
+    Ok(())
+}
 
 /// The scripted operator of one part.
 pub struct ScriptedOperator {
@@ -448,8 +525,13 @@ pub struct ScriptedOperator {
     squarings: usize,
     /// Where the finished part goes, if anywhere.
     stack: Option<crate::workstation::StackTable>,
-    /// The hands' ways taking it there: each way-point and the time to reach it from the last.
-    removal: Ways,
+    /// The hands' way now (taking the part to the stacking table, or turning it there).
+    ways: Ways,
+    /// Where in a turn the hands are: taking the part to the table (0), the two quarter turns
+    /// (1, 2), carrying it back (3).
+    turn_phase: usize,
+    /// The end-for-end turns made (the part's front segment is its first after an odd number).
+    turns: usize,
     /// No fingertip of a palm taking the finished part off goes behind this (world y), m.
     removal_clear: f64,
 }
@@ -502,7 +584,9 @@ impl ScriptedOperator {
             push: [(0.0, 0.0); 2],
             squarings: 0,
             stack,
-            removal: Vec::new(),
+            ways: Vec::new(),
+            turn_phase: 0,
+            turns: 0,
             removal_clear,
         }
     }
@@ -512,18 +596,20 @@ impl ScriptedOperator {
     /// centre of mass and the fingers turned out (`HandRig::under_clear_of`); up, lifting it off
     /// the die and the supports; forward, no harder than `CARRY_ACCELERATION`, until its centre
     /// of mass stands over the table's middle; down beside the table, which the part comes to lie
-    /// across, slowing to set it down; on down clear of it and out forwards. None without a table
-    /// or a part on the press.
-    fn removal_ways(&self, sim: &Simulation) -> Result<Option<Ways>, SimulationError> {
+    /// across, slowing to set it down; on down clear of it and out forwards. With
+    /// `clear_of_supports` (a part to be turned there), it comes down in front of the supports'
+    /// ends and slides in under them (`SLIDE_ABOVE`) if it would come down on them. None without
+    /// a table or a part on the press.
+    fn removal_ways(&self, sim: &Simulation, clear_of_supports: bool) -> Result<Option<Ways>, SimulationError> {
         let Some(table) = self.stack else { return Ok(None) };
-        let (_, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
+        let (back, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
         if !front.is_finite() {
             return Ok(None);
         }
         let low = self.shoulder - SINK - 0.03;
         let lifted = self.shoulder + REMOVE_LIFT;
         let laid = table.top_centre.z - SINK;
-        let leg = self.duration(REGRASP_LEG);
+        let leg_time = self.duration(REGRASP_LEG);
         // The palms' pads under the part's centre of mass, the fingers turned out as far as it
         // takes to keep them `removal_clear` in front of the die (a bent part's centre of mass
         // lies near the bend: palms reaching in straight, its weight lay on the fingertips, whose
@@ -531,17 +617,197 @@ impl ScriptedOperator {
         let centre = crate::workstation::sheet_centre_of_mass(sim, &self.sheet)?;
         let at = |z: f64, forward: f64| self.rigs.each_ref().map(|rig| rig.under_clear_of(centre.y + forward, z, self.removal_clear + forward));
         let carry = table.top_centre.y - centre.y;
+        let mut ways = vec![
+            leg(self.withdraw_from, 0.0),
+            leg(self.rigs.each_ref().map(|rig| rig.under(front + 0.1, low)), leg_time),
+            leg(at(low, 0.0), leg_time),
+            leg(at(lifted, 0.0), self.duration(LOWER)),
+        ];
+        // A part to be turned there comes down in front of the supports' ends and slides in under
+        // them over the table's middle (lowered there, a deep part came down on their ends).
+        let past = table.supports_end + SUPPORTS_CLEARANCE - (back + carry);
+        if clear_of_supports && past > 0.0 {
+            ways.extend([
+                leg(at(lifted, carry + past), self.carry_time(carry + past)),
+                leg(at(table.top_centre.z + SLIDE_ABOVE, carry + past), self.duration(LOWER)),
+                leg(at(table.top_centre.z + SLIDE_ABOVE, carry), self.duration(LOWER)),
+            ]);
+        } else {
+            ways.push(leg(at(lifted, carry), self.carry_time(carry)));
+        }
+        ways.extend([
+            leg(at(table.top_centre.z + SET_DOWN, carry), self.duration(LOWER)),
+            leg(at(laid, carry), self.duration(LOWER)),
+            leg(at(table.top_centre.z - BELOW_TABLE, carry), self.duration(LOWER)),
+            leg(at(table.top_centre.z - BELOW_TABLE, carry + 0.15), self.duration(WITHDRAW)),
+        ]);
+        Ok(Some(ways))
+    }
+
+    /// How long carrying a part `distance` (m) on the palms takes: the nominal time, or longer so
+    /// that its peak acceleration stays within `CARRY_ACCELERATION`.
+    fn carry_time(&self, distance: f64) -> f64 {
+        self.duration(CARRY_AWAY).max((MINIMUM_JERK_PEAK_ACCELERATION * distance.abs() / CARRY_ACCELERATION).sqrt())
+    }
+
+    /// The hands' way for phase `phase` of an end-for-end turn on the stacking table, from where
+    /// they are (`withdraw_from`); None without a table or a part.
+    ///
+    /// - 0: off the press onto the table, as a finished part (`removal_ways`, without leaving).
+    /// - 1 and 2: a quarter turn. The palms in under the part's sides where it overhangs the
+    ///   table, up, lifting it, forwards clear of the supports, up above them, round its centre of
+    ///   mass by a quarter turn on them, down in front of the supports, back over the table,
+    ///   setting it down, on down, and out sideways, turning back palm up fingers to the machine,
+    ///   to come in under its new sides.
+    /// - 3: back onto the press: in under its centre of mass (as to take it off, fingers turned
+    ///   out clear of the die), up off the table, forwards clear of the supports, up to the press's
+    ///   height, back over the die until its back stands `SHORT_OF_STOPS` in front of the next
+    ///   bend's stops, down onto the die and the supports, and down clear of it.
+    fn turn_ways(&self, sim: &Simulation, cycle: &BendingCycle, phase: usize) -> Result<Option<Ways>, SimulationError> {
+        let Some(table) = self.stack else { return Ok(None) };
+        if phase == 0 {
+            return Ok(self.removal_ways(sim, true)?.map(|mut ways| {
+                ways.pop();
+                ways
+            }));
+        }
+        let centre = crate::workstation::sheet_centre_of_mass(sim, &self.sheet)?;
+        let (low, high) = crate::workstation::sheet_bounds(sim, &self.sheet)?;
+        let (back, front) = (low.y, high.y);
+        if !(back.is_finite() && front.is_finite()) {
+            return Ok(None);
+        }
+        let top = table.top_centre.z;
+        let below = top - BELOW_TABLE;
+        let leg_time = self.duration(REGRASP_LEG);
+        let lower = self.duration(LOWER);
+        let from = self.withdraw_from;
+        if phase <= 2 {
+            // The palms under its sides, fingers to the machine, their pads' middles
+            // `TURN_GRIP_INSIDE` of its side edges and level with its centre of mass (each thumb,
+            // palmar of the palm, past the edge as when carried to the gauges).
+            let reach = side_reach((centre.x - low.x).min(high.x - centre.x), &table);
+            // The palms `forward` (m) in front of where they lift it.
+            let grip = |z: f64, forward: f64| {
+                self.rigs.each_ref().map(|rig| {
+                    let mut pose = rig.under_turned_out(centre.y + forward, z, 0.0);
+                    pose.translation.x += centre.x + rig.x.signum() * reach - rig.x;
+                    pose
+                })
+            };
+            let quarter = std::f64::consts::FRAC_PI_2;
+            let turned = |z: f64, forward: f64| {
+                grip(z, 0.0).map(|pose| {
+                    let mut pose = turned_about(&pose, &centre, quarter);
+                    pose.translation.y += forward;
+                    pose
+                })
+            };
+            // The part is turned above the supports' height (its corners sweep further than its
+            // sides, and the hands round it would meet the table's corners lower down), so it
+            // comes up, and goes down, only where it lies clear of their ends: drawn forwards
+            // just above the table first (its back may lie under their ends), and, turned a
+            // quarter (its back now what was its right-hand side), as far forwards as that takes.
+            let clear = table.supports_end + SUPPORTS_CLEARANCE;
+            let forward = (clear - back).max(0.0);
+            let forward_turned = (clear - (centre.y - (centre.x - low.x))).max(forward);
+            let raised = self.shoulder + REMOVE_LIFT;
+            // Set down, the hands go out sideways past its sides, and turn back palm up fingers
+            // to the machine, to come in under them next.
+            let half_across = (centre.y - back).max(front - centre.y);
+            let out = {
+                let mut poses = grip(below, 0.0);
+                for (pose, (rig, turned)) in poses.iter_mut().zip(self.rigs.iter().zip(turned(below, 0.0))) {
+                    pose.translation.x = centre.x + rig.x.signum() * (half_across + 0.1);
+                    pose.translation.y = turned.translation.y;
+                }
+                poses
+            };
+            let pivot = centre + Vector3::new(0.0, forward, 0.0);
+            return Ok(Some(vec![
+                leg(from, 0.0),
+                leg(grip(below, 0.0), leg_time),
+                leg(grip(top - SINK, 0.0), lower),
+                leg(grip(top + SLIDE_ABOVE, 0.0), lower),
+                leg(grip(top + SLIDE_ABOVE, forward), lower),
+                leg(grip(raised, forward), lower),
+                Leg { to: turned(raised, forward), duration: self.duration(TURN).max(self.carry_time(quarter * reach)), about: Some((pivot, quarter)) },
+                leg(turned(raised, forward_turned), lower),
+                leg(turned(top + SLIDE_ABOVE, forward_turned), lower),
+                leg(turned(top + SLIDE_ABOVE, 0.0), lower),
+                leg(turned(top + SET_DOWN, 0.0), lower),
+                leg(turned(top - SINK, 0.0), lower),
+                leg(turned(below, 0.0), lower),
+                leg(out, self.duration(WITHDRAW)),
+            ]));
+        }
+        // Where the part goes on the press: its back this far in front of the next bend's stops,
+        // which stand `gauge_x` behind the die axis.
+        let shift = -cycle.programme[cycle.bend].gauge_x + SHORT_OF_STOPS - back;
+        let reach = side_reach((centre.x - low.x).min(high.x - centre.x), &table);
+        let at = |z: f64, offset: f64| {
+            self.rigs.each_ref().map(|rig| {
+                let mut pose = rig.under_clear_of(centre.y + shift + offset, z, self.removal_clear + offset);
+                pose.translation.x += centre.x + rig.x.signum() * reach - rig.x;
+                pose
+            })
+        };
+        let on_table = -shift;
+        // Lifted off the table, it is drawn forwards clear of the supports' ends (turned, its
+        // back may lie under them) before it rises to their height.
+        let clear = on_table + (table.supports_end + SUPPORTS_CLEARANCE - back).max(0.0);
         Ok(Some(vec![
-            (self.withdraw_from, 0.0),
-            (self.rigs.each_ref().map(|rig| rig.under(front + 0.1, low)), leg),
-            (at(low, 0.0), leg),
-            (at(lifted, 0.0), self.duration(LOWER)),
-            (at(lifted, carry), self.duration(CARRY_AWAY).max((MINIMUM_JERK_PEAK_ACCELERATION * carry.abs() / CARRY_ACCELERATION).sqrt())),
-            (at(table.top_centre.z + SET_DOWN, carry), self.duration(LOWER)),
-            (at(laid, carry), self.duration(LOWER)),
-            (at(table.top_centre.z - BELOW_TABLE, carry), self.duration(LOWER)),
-            (at(table.top_centre.z - BELOW_TABLE, carry + 0.15), self.duration(WITHDRAW)),
+            leg(from, 0.0),
+            leg(at(below, on_table), leg_time),
+            leg(at(top - SINK, on_table), lower),
+            leg(at(top + SLIDE_ABOVE, on_table), lower),
+            leg(at(top + SLIDE_ABOVE, clear), lower),
+            leg(at(self.shoulder + REMOVE_LIFT, clear), lower),
+            leg(at(self.shoulder + REMOVE_LIFT, 0.0), self.carry_time(clear)),
+            leg(at(self.shoulder + SET_DOWN, 0.0), lower),
+            leg(at(self.shoulder - SINK, 0.0), lower),
+            leg(at(self.shoulder - SINK - 0.03, 0.0), lower),
         ]))
+    }
+
+    /// Sets the hands to push the part, as it lies on the press, by its front edge to the next
+    /// bend's stops (its flange's outer face, or its edge, to go there: the part pushed that far)
+    /// and starts the hands' way round to it; done with the part when nothing of it is where a
+    /// part on the die would be.
+    fn prepare_push(&mut self, sim: &Simulation, cycle: &BendingCycle, t: f64) -> Result<(), SimulationError> {
+        let gaps = self.gaps_to_stops(sim, cycle)?;
+        let (_, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
+        let on_press = crate::workstation::sheet_centre_of_mass(sim, &self.sheet)?.z > self.shoulder - 0.05;
+        if !(gaps.iter().all(|g| g.is_finite()) && front.is_finite() && on_press) {
+            self.advance(Stage::Done, t);
+            return Ok(());
+        }
+        self.front_edge = front;
+        for (i, gap) in gaps.iter().enumerate() {
+            // Where this palm meets the front edge (a part turned a little meets one palm before
+            // the other).
+            let (_, front) = crate::workstation::sheet_edges_at(sim, &self.sheet, |_| true, self.rigs[i].x)?;
+            self.push[i] = (front + PALM_GAP, front - gap - PUSH_PAST);
+        }
+        self.squarings = 0;
+        self.advance(Stage::Regrasp, t);
+        Ok(())
+    }
+
+    /// The palms' poses `elapsed` into the hands' current way (held at its end).
+    fn along_ways(&self, elapsed: f64) -> [Pose; 2] {
+        let (k, s) = self.way_leg(elapsed);
+        let (from, to) = (&self.ways[k], &self.ways[k + 1]);
+        [0, 1].map(|i| match to.about {
+            None => blend(&from.to[i], &to.to[i], minimum_jerk(s)),
+            Some((centre, angle)) => turned_about(&from.to[i], &centre, angle * minimum_jerk(s)),
+        })
+    }
+
+    /// Whether `elapsed` is past the end of the hands' current way.
+    fn ways_done(&self, elapsed: f64) -> bool {
+        let (k, s) = self.way_leg(elapsed);
+        k + 2 == self.ways.len() && s >= 1.0
     }
 
     /// For each hand, the part's gap to the stops at the gauge finger nearest that hand, m
@@ -706,33 +972,24 @@ impl ScriptedOperator {
                 if s >= 1.0 && cycle.phase != CyclePhase::Stroke {
                     self.withdraw_from = poses;
                     if cycle.phase == CyclePhase::Finished {
-                        match self.removal_ways(sim)? {
+                        match self.removal_ways(sim, false)? {
                             Some(ways) => {
-                                self.removal = ways;
+                                self.ways = ways;
                                 self.advance(Stage::Remove, t);
                             }
                             None => self.advance(Stage::Done, t),
                         }
-                    } else {
-                        // The next bend: its flange's outer face (what of the part lies below the
-                        // gauge fingers' tops at its back) is to go to the stops, the part pushed
-                        // that far by its front edge.
-                        let gaps = self.gaps_to_stops(sim, cycle)?;
-                        let (_, front) = crate::workstation::sheet_extent(sim, &self.sheet, |_| true)?;
-                        if !(gaps.iter().all(|g| g.is_finite()) && front.is_finite()) {
-                            // Nothing of the part is where a part on the die would be.
-                            self.advance(Stage::Done, t);
-                        } else {
-                            self.front_edge = front;
-                            for (i, gap) in gaps.iter().enumerate() {
-                                // Where this palm meets the front edge (a part turned a little
-                                // meets one palm before the other).
-                                let (_, front) = crate::workstation::sheet_edges_at(sim, &self.sheet, |_| true, self.rigs[i].x)?;
-                                self.push[i] = (front + PALM_GAP, front - gap - PUSH_PAST);
+                    } else if cycle.programme[cycle.bend].turn == Turn::EndForEnd {
+                        match self.turn_ways(sim, cycle, 0)? {
+                            Some(ways) => {
+                                self.ways = ways;
+                                self.turn_phase = 0;
+                                self.advance(Stage::Turn, t);
                             }
-                            self.squarings = 0;
-                            self.advance(Stage::Regrasp, t);
+                            None => self.advance(Stage::Done, t),
                         }
+                    } else {
+                        self.prepare_push(sim, cycle, t)?;
                     }
                 }
             }
@@ -773,18 +1030,36 @@ impl ScriptedOperator {
                 }
             }
             Stage::Remove => {
-                let (k, s) = self.removal_leg(elapsed);
-                poses = [0, 1].map(|i| blend(&self.removal[k].0[i], &self.removal[k + 1].0[i], minimum_jerk(s)));
-                if k + 2 == self.removal.len() && s >= 1.0 {
+                poses = self.along_ways(elapsed);
+                if self.ways_done(elapsed) {
                     self.withdraw_from = poses;
                     self.advance(Stage::Done, t);
+                }
+            }
+            Stage::Turn => {
+                poses = self.along_ways(elapsed);
+                if self.ways_done(elapsed) {
+                    self.withdraw_from = poses;
+                    if self.turn_phase == 3 {
+                        self.turns += 1;
+                        self.prepare_push(sim, cycle, t)?;
+                    } else {
+                        self.turn_phase += 1;
+                        match self.turn_ways(sim, cycle, self.turn_phase)? {
+                            Some(ways) => {
+                                self.ways = ways;
+                                self.advance(Stage::Turn, t);
+                            }
+                            None => self.advance(Stage::Done, t),
+                        }
+                    }
                 }
             }
             Stage::Done => {
                 poses = self.withdraw_from;
             }
         }
-        if !matches!(self.stage, Stage::Withdraw | Stage::Regrasp | Stage::Remove | Stage::Done) {
+        if !matches!(self.stage, Stage::Withdraw | Stage::Regrasp | Stage::Remove | Stage::Turn | Stage::Done) {
             self.withdraw_from = poses;
         }
         // After a protective device's stop (latched), the operator resets the machine once the
@@ -838,13 +1113,13 @@ impl ScriptedOperator {
         to
     }
 
-    /// The leg of the removal `elapsed` after it began (the way-point it leaves) and how far along
+    /// The leg of the hands' current way `elapsed` after it began (the way-point it leaves) and how far along
     /// it (0–1).
-    fn removal_leg(&self, elapsed: f64) -> (usize, f64) {
+    fn way_leg(&self, elapsed: f64) -> (usize, f64) {
         let mut start = 0.0;
-        for k in 0..self.removal.len().saturating_sub(1) {
-            let duration = self.removal[k + 1].1;
-            if elapsed < start + duration || k + 2 == self.removal.len() {
+        for k in 0..self.ways.len().saturating_sub(1) {
+            let duration = self.ways[k + 1].duration;
+            if elapsed < start + duration || k + 2 == self.ways.len() {
                 return (k, ((elapsed - start) / duration.max(1e-9)).clamp(0.0, 1.0));
             }
             start += duration;
@@ -852,9 +1127,11 @@ impl ScriptedOperator {
         (0, 0.0)
     }
 
-    /// The world pose of the sheet's front segment (the one the hands hold).
+    /// The world pose of the sheet's front segment (the one the hands hold): its last, or its
+    /// first once turned end for end.
     fn front_flange(&self, sim: &Simulation) -> Result<Pose, SimulationError> {
-        crate::workstation::segment_pose(sim, &self.sheet, self.sheet.bodies().len() - 1)
+        let index = if self.turns % 2 == 1 { 0 } else { self.sheet.bodies().len() - 1 };
+        crate::workstation::segment_pose(sim, &self.sheet, index)
     }
 
     /// The seeded grip offset, m (reported).
@@ -907,6 +1184,7 @@ impl Operator for ScriptedOperator {
             Stage::Regrasp => "hands to the part's front edge",
             Stage::Push => "push it to the gauges",
             Stage::Remove => "remove and stack",
+            Stage::Turn => "turn it end for end",
             Stage::Done => "done",
         }
     }

@@ -13,7 +13,7 @@ use prehensa_hand::{Hand, Sex, Side};
 use prehensa_sim::config::{ConfigError, Problem, Reader};
 use toml::Table;
 
-use crate::cycle::Bend;
+use crate::cycle::{Bend, Turn};
 use crate::haptic::HapticDevice;
 use crate::machine::Machine;
 use crate::machine_file::{default_machine, load_machine, mm};
@@ -42,7 +42,7 @@ const TOP_KEYS: [&str; 15] = [
 ];
 const LAYOUT_KEYS: [&str; 3] = ["gauge_fingers_mm", "supports_mm", "punch_blade_width_mm"];
 const PART_KEYS: [&str; 7] = ["thickness_mm", "width_mm", "depth_mm", "density_kg_m3", "uts_mpa", "material", "bend_lines_mm"];
-const BEND_KEYS: [&str; 3] = ["gauge_x_mm", "gauge_r_mm", "angle_deg"];
+const BEND_KEYS: [&str; 4] = ["gauge_x_mm", "gauge_r_mm", "angle_deg", "turn"];
 const OPERATOR_KEYS: [&str; 13] = [
     "right_hand",
     "left_hand",
@@ -257,8 +257,9 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
         let x = mm(r.positive(t, p, "gauge_x_mm", "back-gauge X in mm"));
         let rr = mm(if t.contains_key("gauge_r_mm") { r.number(t, p, "gauge_r_mm") } else { Some(0.0) });
         let angle = r.number_in(t, p, "angle_deg", 1.0, 179.0, "an included angle in degrees").map(f64::to_radians);
-        if let (Some(gauge_x), Some(gauge_r), Some(angle)) = (x, rr, angle) {
-            programme.push(Bend { gauge_x, gauge_r, angle });
+        let turn = r.choice(t, p, "turn", Some("none"), Turn::parse, "\"none\" or \"end_for_end\"");
+        if let (Some(gauge_x), Some(gauge_r), Some(angle), Some(turn)) = (x, rr, angle, turn) {
+            programme.push(Bend { gauge_x, gauge_r, angle, turn });
         }
     }
     // What the machine and the part allow.
@@ -276,18 +277,40 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
                 );
             }
         }
-        // The scripted operator makes the bends on the part's lines in order, the first gauged
-        // on the back edge (X = the line's distance from it), each later one on the flange the
-        // bend before stood up at the back: X = the distance between the two lines plus the
-        // thickness (the flange's outer face), which needs that flange upright (a 90° bend).
+        // The scripted operator makes the bends on the part's lines in order. Each is gauged on
+        // the side at the gauges — the part's back edge, or after an odd number of end-for-end
+        // turns its front edge — at the flange the nearest bend already made on that side stood
+        // up (X = the distance between the two lines plus the thickness, the flange's outer
+        // face, which needs that flange upright: a 90° bend), or at that edge if none was.
         if programme.len() > part.bend_lines.len() {
             r.problem("programme", format!("{} bends for a part with {} bend lines", programme.len(), part.bend_lines.len()));
         }
+        let mut front_at_gauges = false;
         for (k, (bend, line)) in programme.iter().zip(&part.bend_lines).enumerate() {
-            let (expected, gauged_on) = if k == 0 {
-                (*line, "the back edge: the first bend line's distance from it".to_string())
-            } else {
-                (line - part.bend_lines[k - 1] + part.thickness, format!("the flange of bend {k}: lines {k} and {} apart plus the thickness", k + 1))
+            if bend.turn == Turn::EndForEnd {
+                if k == 0 {
+                    r.problem(&format!("programme[{k}].turn"), "expected \"none\": the first bend takes the part as it comes, its back edge to the gauges");
+                }
+                front_at_gauges = !front_at_gauges;
+            }
+            let made = part.bend_lines[..k].iter().enumerate().filter(|(_, l)| if front_at_gauges { **l > *line } else { **l < *line });
+            let nearest = made.min_by(|a, b| (a.1 - line).abs().total_cmp(&(b.1 - line).abs()));
+            let (expected, gauged_on) = match (nearest, front_at_gauges) {
+                (Some((j, l)), _) => {
+                    if (programme[j].angle - std::f64::consts::FRAC_PI_2).abs() > 1f64.to_radians() {
+                        r.problem(
+                            &format!("programme[{j}].angle_deg"),
+                            format!(
+                                "expected 90° (bend {} is gauged on this flange, which must stand upright), got {:.1}°",
+                                k + 1,
+                                programme[j].angle.to_degrees()
+                            ),
+                        );
+                    }
+                    ((line - l).abs() + part.thickness, format!("the flange of bend {}: lines {} and {} apart plus the thickness", j + 1, j + 1, k + 1))
+                }
+                (None, false) => (*line, format!("the back edge: bend line {}'s distance from it", k + 1)),
+                (None, true) => (part.depth - line, format!("the front edge, turned to the gauges: bend line {}'s distance from it", k + 1)),
             };
             if (bend.gauge_x - expected).abs() > 1e-6 {
                 r.problem(
@@ -295,16 +318,23 @@ pub fn parse_scenario(text: &str, file: &str, folder: &Path) -> Result<Scenario,
                     format!("expected {:.1} mm (gauged on {gauged_on}), got {} mm", expected * 1e3, bend.gauge_x * 1e3),
                 );
             }
-            if k + 1 < programme.len() && (bend.angle - std::f64::consts::FRAC_PI_2).abs() > 1f64.to_radians() {
-                r.problem(
-                    &format!("programme[{k}].angle_deg"),
-                    format!("expected 90° (the next bend is gauged on this flange, which must stand upright), got {:.1}°", bend.angle.to_degrees()),
-                );
-            }
         }
     }
     let operator = read_operator(&mut r, &root, seed.unwrap_or(0));
     let haptic = read_haptic(&mut r, &root);
+    // A part turned end for end is turned by the hands on the stacking table, in two quarter
+    // turns, lifted each time by the palms under its sides beyond the table.
+    for (k, _) in programme.iter().enumerate().filter(|(_, b)| b.turn == Turn::EndForEnd) {
+        let field = format!("programme[{k}].turn");
+        if matches!(haptic, Some(Some(_))) {
+            r.problem(&field, "expected \"none\": a part held by the force-feedback arm is not turned by the hands");
+        }
+        if let (Some(part), Some(operator)) = (&part, &operator) {
+            if let Err(why) = crate::operator::turn_grip(part, k, operator.hands_apart) {
+                r.problem(&field, why);
+            }
+        }
+    }
     let devices = read_devices(&mut r, &root, machine.as_ref());
     if let Some(m) = machine.as_mut() {
         for d in &devices {
@@ -487,5 +517,30 @@ mod tests {
         // A missing machine file is named with the scenario's field.
         let e = parse_scenario(&CAREFUL.replace("machine = \"default\"", "machine = \"no-such-machine.toml\""), "c.toml", Path::new(".")).unwrap_err();
         assert!(e.to_string().contains("cannot read"), "{e}");
+    }
+
+    #[test]
+    fn a_turned_part_is_gauged_on_its_other_edge() {
+        const TURNED: &str = include_str!("../../../scenarios/careful-channel-turned.toml");
+        let s = parse_scenario(TURNED, "turned.toml", Path::new(".")).unwrap();
+        assert_eq!(s.programme.iter().map(|b| b.turn).collect::<Vec<_>>(), [Turn::None, Turn::EndForEnd]);
+        // Turned end for end, the second line (560 mm from the back edge of a 600 mm sheet) is
+        // gauged on the front edge: 40 mm; not turned, it would be gauged on the first flange.
+        let e = parse_scenario(&TURNED.replacen("turn = \"end_for_end\"", "", 1), "t.toml", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("programme[1].gauge_x_mm") && e.contains("expected 522.0 mm") && e.contains("the flange of bend 1"), "{e}");
+        let e = parse_scenario(&TURNED.replacen("gauge_x_mm = 40\nangle_deg = 90\nturn", "gauge_x_mm = 45\nangle_deg = 90\nturn", 1), "t.toml", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("programme[1].gauge_x_mm") && e.contains("expected 40.0 mm (gauged on the front edge"), "{e}");
+        // An unknown turn, a turn before the first bend, and a part too narrow for the hands to
+        // turn it on the stacking table are each named.
+        let e = parse_scenario(&TURNED.replacen("\"end_for_end\"", "\"over\"", 1), "t.toml", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("programme[1].turn") && e.contains("expected \"none\" or \"end_for_end\", got \"over\""), "{e}");
+        let first = TURNED.replacen("gauge_x_mm = 40\nangle_deg = 90\n", "gauge_x_mm = 40\nangle_deg = 90\nturn = \"end_for_end\"\n", 1);
+        let e = parse_scenario(&first, "t.toml", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("programme[0].turn") && e.contains("the first bend takes the part as it comes"), "{e}");
+        let narrow = TURNED.replace("width_mm = 600", "width_mm = 450");
+        let e = parse_scenario(&narrow, "t.toml", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("programme[1].turn") && e.contains("at least 500 mm across both ways") && e.contains("got 450 mm wide"), "{e}");
     }
 }

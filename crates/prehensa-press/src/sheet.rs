@@ -67,6 +67,14 @@ impl Part {
         self.density * self.thickness * self.width * self.depth
     }
 
+    /// The longest flat stretch of the part once bent on its first `bent` lines, m: the widest
+    /// gap between its edges and those lines.
+    pub fn longest_flat(&self, bent: usize) -> f64 {
+        let lines = &self.bend_lines[..bent.min(self.bend_lines.len())];
+        let edges: Vec<f64> = std::iter::once(0.0).chain(lines.iter().copied()).chain(std::iter::once(self.depth)).collect();
+        edges.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+    }
+
     /// The segments' edges across the sheet: 0, the bend lines, the depth.
     fn edges(&self) -> Vec<f64> {
         std::iter::once(0.0).chain(self.bend_lines.iter().copied()).chain(std::iter::once(self.depth)).collect()
@@ -140,6 +148,15 @@ mod tests {
         let fk = prehensa_sim::kinematics::forward_kinematics(&mb, &[std::f64::consts::FRAC_PI_2, 0.0]);
         let up = fk[1].compose(&mb.bodies()[1].geometries[0].pose).translation;
         assert!((up - Vector3::new(0.0, 0.051, 0.076)).norm() < 1e-12, "{up}");
+    }
+
+    #[test]
+    fn the_longest_flat_stretch_shrinks_as_lines_are_bent() {
+        let p = part();
+        // Lines at 50 and 200 mm of 300: flat 300, then 250 (50 | 250), then 150 (50 | 150 | 100).
+        for (bent, flat) in [(0, 0.3), (1, 0.25), (2, 0.15), (5, 0.15)] {
+            assert!((p.longest_flat(bent) - flat).abs() < 1e-12, "{bent}: {}", p.longest_flat(bent));
+        }
     }
 
     #[test]

@@ -42,18 +42,33 @@ pub struct StackTable {
     /// Its width (x) and depth (y), m.
     pub width: f64,
     pub depth: f64,
+    /// Where the sheet supports end in front of the machine, behind the table (world y), and the
+    /// height of their undersides, m: a part set down on the table, or turned on it, keeps clear.
+    pub supports_end: f64,
+    pub supports_underside: f64,
+}
+
+/// The stacking table's width (x) and depth (y) for an operator whose hands are `hands_apart`, m.
+pub fn stack_table_size(hands_apart: f64) -> (f64, f64) {
+    ((hands_apart - STACK_PALM_CLEARANCE).max(0.05), STACK_DEPTH)
 }
 
 /// The stacking table of `machine` for an operator whose hands are `hands_apart` (m).
 pub fn stack_table(machine: &Machine, hands_apart: f64) -> StackTable {
     let supports_end = 0.5 * machine.die.width + machine.supports.iter().map(|s| s.length).fold(0.0, f64::max);
     let near = supports_end + STACK_BEYOND_SUPPORTS;
+    let (width, depth) = stack_table_size(hands_apart);
     StackTable {
-        top_centre: Vector3::new(0.0, near + 0.5 * STACK_DEPTH, shoulder_height(machine) - STACK_BELOW_SHOULDER),
-        width: (hands_apart - STACK_PALM_CLEARANCE).max(0.05),
-        depth: STACK_DEPTH,
+        top_centre: Vector3::new(0.0, near + 0.5 * depth, shoulder_height(machine) - STACK_BELOW_SHOULDER),
+        width,
+        depth,
+        supports_end,
+        supports_underside: shoulder_height(machine) - SUPPORT_THICKNESS,
     }
 }
+
+/// The sheet supports' thickness below the die's shoulder plane, m.
+const SUPPORT_THICKNESS: f64 = 0.02;
 
 /// Segments per quarter circle of a rounded tool edge.
 const ARC_SEGMENTS: usize = 6;
@@ -212,8 +227,8 @@ pub fn scene(
         scene.add_fixed(boxed(if side < 0.0 { "upright_left" } else { "upright_right" }, upright, Vector3::new(x, -0.5 * upright[1] + 0.1, 0.5 * upright[2])));
     }
     for (i, s) in machine.supports.iter().enumerate() {
-        let size = Vector3::new(s.width, s.length, 0.02);
-        let centre = Vector3::new(s.position, 0.5 * machine.die.width + 0.5 * s.length, zs - 0.01);
+        let size = Vector3::new(s.width, s.length, SUPPORT_THICKNESS);
+        let centre = Vector3::new(s.position, 0.5 * machine.die.width + 0.5 * s.length, zs - 0.5 * SUPPORT_THICKNESS);
         scene.add_fixed(boxed(&format!("support{i}"), size, centre));
     }
     if let Some(table) = stack {
@@ -327,31 +342,56 @@ fn sheet_edges(
     keep: impl Fn(&Vector3<f64>) -> bool,
     at_x: Option<f64>,
 ) -> Result<(f64, f64), prehensa_hand::simulation::SimulationError> {
+    let (mut back, mut front) = (f64::INFINITY, f64::NEG_INFINITY);
+    for_each_sheet_corner(sim, chain, |p, along| {
+        if keep(p) {
+            let y = match at_x {
+                Some(x) if along.x.abs() > 1e-6 => p.y + along.y * (x - p.x) / along.x,
+                _ => p.y,
+            };
+            back = back.min(y);
+            front = front.max(y);
+        }
+    })?;
+    Ok((back, front))
+}
+
+/// The world box that holds the sheet `chain`'s segments: its lowest and highest corner
+/// coordinates, m.
+pub fn sheet_bounds(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+) -> Result<(Vector3<f64>, Vector3<f64>), prehensa_hand::simulation::SimulationError> {
+    let (mut low, mut high) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    for_each_sheet_corner(sim, chain, |p, _| {
+        low = low.inf(p);
+        high = high.sup(p);
+    })?;
+    Ok((low, high))
+}
+
+/// Calls `visit` with each world corner of the sheet `chain`'s segments and that segment's bend
+/// lines' direction (its x axis).
+fn for_each_sheet_corner(
+    sim: &prehensa_hand::simulation::Simulation,
+    chain: &prehensa_sim::MultiBody,
+    mut visit: impl FnMut(&Vector3<f64>, &Vector3<f64>),
+) -> Result<(), prehensa_hand::simulation::SimulationError> {
     let (root, q, _) = sim.articulated_state(SHEET)?;
     let poses = prehensa_sim::kinematics::forward_kinematics(chain, q);
-    let (mut back, mut front) = (f64::INFINITY, f64::NEG_INFINITY);
     for (body, pose) in chain.bodies().iter().zip(&poses) {
         for g in &body.geometries {
             let Shape::Box { half_extents } = g.shape else { continue };
             let at = root.compose(pose).compose(&g.pose);
-            // The bend lines' direction (every segment's x axis).
             let along = at.rotation.column(0).into_owned();
             for k in 0..8 {
                 let corner = Vector3::new(if k & 1 == 0 { -1.0 } else { 1.0 }, if k & 2 == 0 { -1.0 } else { 1.0 }, if k & 4 == 0 { -1.0 } else { 1.0 })
                     .component_mul(&half_extents);
-                let p = at.transform_point(&corner);
-                if keep(&p) {
-                    let y = match at_x {
-                        Some(x) if along.x.abs() > 1e-6 => p.y + along.y * (x - p.x) / along.x,
-                        _ => p.y,
-                    };
-                    back = back.min(y);
-                    front = front.max(y);
-                }
+                visit(&at.transform_point(&corner), &along);
             }
         }
     }
-    Ok((back, front))
+    Ok(())
 }
 
 /// How far the part's back — what of it lies below the gauge fingers' tops — stands in front of

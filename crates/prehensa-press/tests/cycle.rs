@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use prehensa_hand::simulation::Simulation;
-use prehensa_press::cycle::{Bend, BendingCycle, CyclePhase, OperatorCommand};
+use prehensa_press::cycle::{Bend, BendingCycle, CyclePhase, OperatorCommand, Turn};
 use prehensa_press::devices::SafetyOutput;
 use prehensa_press::machine_file::default_machine;
 use prehensa_press::sheet::Part;
@@ -21,7 +21,7 @@ fn one_bend_reaches_its_angle_on_the_die() {
     let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.15, zs + 0.5 * part.thickness));
     let gauge = (0.15, 0.0);
     let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, gauge, None, 1e-3).unwrap()).unwrap();
-    let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
+    let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians(), turn: Turn::None }];
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, gauge).unwrap();
     // Flat, its centre of mass is the sheet's middle: over the die axis, in its mid-plane.
     let chain = part.multibody(SHEET).unwrap();
@@ -74,7 +74,7 @@ fn a_sheet_off_the_gauges_stops_the_stroke_as_misplaced() {
     // The bend line 20 mm in front of the punch: nobody pushed the sheet to the stops.
     let sheet_pose = Pose::from_translation(Vector3::new(0.0, -0.13, zs + 0.5 * part.thickness));
     let mut sim = Simulation::new(&scene(&machine, &part, sheet_pose, None, (0.15, 0.0), None, 1e-3).unwrap()).unwrap();
-    let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians() }];
+    let programme = vec![Bend { gauge_x: 0.15, gauge_r: 0.0, angle: 90f64.to_radians(), turn: Turn::None }];
     let mut cycle = BendingCycle::new(machine.clone(), part.clone(), programme, (0.15, 0.0)).unwrap();
     let mut report = StepReport::default();
     let mut deepest = f64::NEG_INFINITY;

@@ -84,6 +84,21 @@ fn both_hands_carry_the_large_part_to_the_gauges() {
     assert_eq!(t.stacked, Some(true), "both hands take the bent part to the stacking table");
 }
 
+/// `count` bends made, each to its angle (within 0.5°) on its own line (the k-th hinge folded,
+/// within 0.3 mm of the punch), the part against the stops (0.3 mm) at every pedal and never
+/// dropped.
+fn assert_each_bend_on_its_line(t: &TrialResult, count: usize) {
+    for (k, b) in t.bends.iter().enumerate() {
+        println!("bend {}: {b}, placed {:.3} mm from the stops", k + 1, t.placement_errors[k] * 1e3);
+        assert!(b.finished_at.is_finite() && (b.reached_angle - b.programmed_angle).abs().to_degrees() < 0.5, "{b:?}");
+        assert!(b.position_error < 3e-4, "bend {} on its line: {:?}", k + 1, b);
+        assert_eq!(b.hinge, Some(k));
+    }
+    assert_eq!(t.bends.len(), count);
+    assert!(t.placement_errors.iter().all(|e| *e < 3e-4), "{:?}", t.placement_errors);
+    assert!(!t.sheet_dropped && t.misplaced_bends == 0);
+}
+
 #[test]
 fn careful_operator_makes_three_bends_gauged_on_each_flange() {
     // After each bend the part tips onto the supports, its new flange upright at the back; the
@@ -91,16 +106,7 @@ fn careful_operator_makes_three_bends_gauged_on_each_flange() {
     // them: a part on one stop only was turned 0.9° and bent 2.5 mm off its line).
     let s = scenario("careful-three-bends.toml");
     let t = run(&s);
-    for (k, b) in t.bends.iter().enumerate() {
-        println!("bend {}: {b}, placed {:.3} mm from the stops", k + 1, t.placement_errors[k] * 1e3);
-        assert!(b.finished_at.is_finite() && (b.reached_angle - b.programmed_angle).abs().to_degrees() < 0.5, "{b:?}");
-        assert!(b.position_error < 3e-4, "bend {} on its line: {:?}", k + 1, b);
-        // Folded on its own line: the k-th hinge.
-        assert_eq!(b.hinge, Some(k));
-    }
-    assert_eq!(t.bends.len(), 3);
-    assert!(t.placement_errors.iter().all(|e| *e < 3e-4), "{:?}", t.placement_errors);
-    assert!(!t.sheet_dropped && t.misplaced_bends == 0);
+    assert_each_bend_on_its_line(&t, 3);
     // The finished channel, its centre of mass near its last bend, is carried on the palms
     // (fingers turned out, clear of the die) to the stacking table.
     assert_eq!(t.stacked, Some(true));
@@ -109,6 +115,20 @@ fn careful_operator_makes_three_bends_gauged_on_each_flange() {
     // rigid sheet off its lines reached meganewtons).
     let yield_force = prehensa_press::workstation::sheet_yield_force(&s.machine, &s.part);
     assert!(t.largest_contact_force <= yield_force * (1.0 + 1e-9), "{} N against {yield_force} N", t.largest_contact_force);
+}
+
+#[test]
+fn careful_operator_turns_a_channel_end_for_end_for_its_second_flange() {
+    // A U channel: the first flange on the line 40 mm from the back edge; then the part is taken
+    // to the stacking table, turned a half turn about the vertical there in two quarter turns on
+    // the palms, and carried back with its other edge to the stops, where only a turned part
+    // brings its second line (560 mm from the back edge) under the punch.
+    let s = scenario("careful-channel-turned.toml");
+    let t = run(&s);
+    assert_each_bend_on_its_line(&t, 2);
+    assert_eq!(t.stacked, Some(true));
+    assert!(t.smallest_fingertip_distance() > 0.005, "the careful hands keep out of the zone");
+    println!("turned channel: real-time factor {:.2}", t.real_time_factor());
 }
 
 #[test]
