@@ -724,22 +724,27 @@ impl ScriptedOperator {
                 poses
             };
             let pivot = centre + Vector3::new(0.0, forward, 0.0);
-            return Ok(Some(vec![
-                leg(from, 0.0),
-                leg(grip(below, 0.0), leg_time),
-                leg(grip(top - SINK, 0.0), lower),
-                leg(grip(top + SLIDE_ABOVE, 0.0), lower),
-                leg(grip(top + SLIDE_ABOVE, forward), lower),
-                leg(grip(raised, forward), lower),
-                Leg { to: turned(raised, forward), duration: self.duration(TURN).max(self.carry_time(quarter * reach)), about: Some((pivot, quarter)) },
-                leg(turned(raised, forward_turned), lower),
-                leg(turned(top + SLIDE_ABOVE, forward_turned), lower),
-                leg(turned(top + SLIDE_ABOVE, 0.0), lower),
-                leg(turned(top + SET_DOWN, 0.0), lower),
-                leg(turned(top - SINK, 0.0), lower),
-                leg(turned(below, 0.0), lower),
-                leg(out, self.duration(WITHDRAW)),
-            ]));
+            // From the lift off the table (leg 3) to the landing on it (leg 11) the part is on
+            // the palms.
+            return Ok(Some(self.carried(
+                vec![
+                    leg(from, 0.0),
+                    leg(grip(below, 0.0), leg_time),
+                    leg(grip(top - SINK, 0.0), lower),
+                    leg(grip(top + SLIDE_ABOVE, 0.0), lower),
+                    leg(grip(top + SLIDE_ABOVE, forward), lower),
+                    leg(grip(raised, forward), lower),
+                    Leg { to: turned(raised, forward), duration: self.duration(TURN), about: Some((pivot, quarter)) },
+                    leg(turned(raised, forward_turned), lower),
+                    leg(turned(top + SLIDE_ABOVE, forward_turned), lower),
+                    leg(turned(top + SLIDE_ABOVE, 0.0), lower),
+                    leg(turned(top + SET_DOWN, 0.0), lower),
+                    leg(turned(top - SINK, 0.0), lower),
+                    leg(turned(below, 0.0), lower),
+                    leg(out, self.duration(WITHDRAW)),
+                ],
+                3..12,
+            )));
         }
         // Where the part goes on the press: its back this far in front of the next bend's stops,
         // which stand `gauge_x` behind the die axis.
@@ -756,18 +761,37 @@ impl ScriptedOperator {
         // Lifted off the table, it is drawn forwards clear of the supports' ends (turned, its
         // back may lie under them) before it rises to their height.
         let clear = on_table + (table.supports_end + SUPPORTS_CLEARANCE - back).max(0.0);
-        Ok(Some(vec![
-            leg(from, 0.0),
-            leg(at(below, on_table), leg_time),
-            leg(at(top - SINK, on_table), lower),
-            leg(at(top + SLIDE_ABOVE, on_table), lower),
-            leg(at(top + SLIDE_ABOVE, clear), lower),
-            leg(at(self.shoulder + REMOVE_LIFT, clear), lower),
-            leg(at(self.shoulder + REMOVE_LIFT, 0.0), self.carry_time(clear)),
-            leg(at(self.shoulder + SET_DOWN, 0.0), lower),
-            leg(at(self.shoulder - SINK, 0.0), lower),
-            leg(at(self.shoulder - SINK - 0.03, 0.0), lower),
-        ]))
+        // On the palms from the lift off the table (leg 3) to the landing on the die (leg 8).
+        Ok(Some(self.carried(
+            vec![
+                leg(from, 0.0),
+                leg(at(below, on_table), leg_time),
+                leg(at(top - SINK, on_table), lower),
+                leg(at(top + SLIDE_ABOVE, on_table), lower),
+                leg(at(top + SLIDE_ABOVE, clear), lower),
+                leg(at(self.shoulder + REMOVE_LIFT, clear), lower),
+                leg(at(self.shoulder + REMOVE_LIFT, 0.0), self.carry_time(clear)),
+                leg(at(self.shoulder + SET_DOWN, 0.0), lower),
+                leg(at(self.shoulder - SINK, 0.0), lower),
+                leg(at(self.shoulder - SINK - 0.03, 0.0), lower),
+            ],
+            3..9,
+        )))
+    }
+
+    /// `ways` with its legs `on_palms` (the part lying on the palms) made no faster than keeps
+    /// each palm's peak acceleration within `CARRY_ACCELERATION`, however fast the operator: put
+    /// down at the pace of the other lowerings (0.14 m in 0.3 s at speed 1.3, 8 m/s² down),
+    /// the part all but floated on the palms, slid onto a thumb and was pinned by it on the table.
+    fn carried(&self, mut ways: Ways, on_palms: std::ops::Range<usize>) -> Ways {
+        let legs = ways.len();
+        for k in on_palms.filter(|k| *k >= 1 && *k < legs) {
+            let distance = (0..2).map(|i| (ways[k].to[i].translation - ways[k - 1].to[i].translation).norm()).fold(0.0, f64::max);
+            // A turn's palms go round an arc, longer than the chord between its ends.
+            let distance = ways[k].about.map_or(distance, |(_, angle)| distance * (0.5 * angle).abs() / (0.5 * angle).abs().sin().max(1e-9));
+            ways[k].duration = ways[k].duration.max((MINIMUM_JERK_PEAK_ACCELERATION * distance / CARRY_ACCELERATION).sqrt());
+        }
+        ways
     }
 
     /// Sets the hands to push the part, as it lies on the press, by its front edge to the next

@@ -524,10 +524,10 @@ mod tests {
         const TURNED: &str = include_str!("../../../scenarios/careful-channel-turned.toml");
         let s = parse_scenario(TURNED, "turned.toml", Path::new(".")).unwrap();
         assert_eq!(s.programme.iter().map(|b| b.turn).collect::<Vec<_>>(), [Turn::None, Turn::EndForEnd]);
-        // Turned end for end, the second line (560 mm from the back edge of a 600 mm sheet) is
+        // Turned end for end, the second line (520 mm from the back edge of a 560 mm sheet) is
         // gauged on the front edge: 40 mm; not turned, it would be gauged on the first flange.
         let e = parse_scenario(&TURNED.replacen("turn = \"end_for_end\"", "", 1), "t.toml", Path::new(".")).unwrap_err().to_string();
-        assert!(e.contains("programme[1].gauge_x_mm") && e.contains("expected 522.0 mm") && e.contains("the flange of bend 1"), "{e}");
+        assert!(e.contains("programme[1].gauge_x_mm") && e.contains("expected 482.0 mm") && e.contains("the flange of bend 1"), "{e}");
         let e = parse_scenario(&TURNED.replacen("gauge_x_mm = 40\nangle_deg = 90\nturn", "gauge_x_mm = 45\nangle_deg = 90\nturn", 1), "t.toml", Path::new("."))
             .unwrap_err()
             .to_string();
@@ -539,7 +539,7 @@ mod tests {
         let first = TURNED.replacen("gauge_x_mm = 40\nangle_deg = 90\n", "gauge_x_mm = 40\nangle_deg = 90\nturn = \"end_for_end\"\n", 1);
         let e = parse_scenario(&first, "t.toml", Path::new(".")).unwrap_err().to_string();
         assert!(e.contains("programme[0].turn") && e.contains("the first bend takes the part as it comes"), "{e}");
-        let narrow = TURNED.replace("width_mm = 600", "width_mm = 450");
+        let narrow = TURNED.replace("width_mm = 500", "width_mm = 450");
         let e = parse_scenario(&narrow, "t.toml", Path::new(".")).unwrap_err().to_string();
         assert!(e.contains("programme[1].turn") && e.contains("at least 500 mm across both ways") && e.contains("got 450 mm wide"), "{e}");
     }

@@ -122,7 +122,7 @@ fn careful_operator_turns_a_channel_end_for_end_for_its_second_flange() {
     // A U channel: the first flange on the line 40 mm from the back edge; then the part is taken
     // to the stacking table, turned a half turn about the vertical there in two quarter turns on
     // the palms, and carried back with its other edge to the stops, where only a turned part
-    // brings its second line (560 mm from the back edge) under the punch.
+    // brings its second line (520 mm from the back edge) under the punch.
     let s = scenario("careful-channel-turned.toml");
     let t = run(&s);
     assert_each_bend_on_its_line(&t, 2);
