@@ -682,11 +682,11 @@ impl ScriptedOperator {
         let leg_time = self.duration(REGRASP_LEG);
         let lower = self.duration(LOWER);
         let from = self.withdraw_from;
+        // The palms lift it by its sides, their pads' middles `TURN_GRIP_INSIDE` of its side edges
+        // (each thumb, palmar of the palm, past the edge as when carried to the gauges).
+        let reach = side_reach((centre.x - low.x).min(high.x - centre.x), &table);
         if phase <= 2 {
-            // The palms under its sides, fingers to the machine, their pads' middles
-            // `TURN_GRIP_INSIDE` of its side edges and level with its centre of mass (each thumb,
-            // palmar of the palm, past the edge as when carried to the gauges).
-            let reach = side_reach((centre.x - low.x).min(high.x - centre.x), &table);
+            // Under its sides, fingers to the machine, level with its centre of mass.
             // The palms `forward` (m) in front of where they lift it.
             let grip = |z: f64, forward: f64| {
                 self.rigs.each_ref().map(|rig| {
@@ -749,7 +749,6 @@ impl ScriptedOperator {
         // Where the part goes on the press: its back this far in front of the next bend's stops,
         // which stand `gauge_x` behind the die axis.
         let shift = -cycle.programme[cycle.bend].gauge_x + SHORT_OF_STOPS - back;
-        let reach = side_reach((centre.x - low.x).min(high.x - centre.x), &table);
         let at = |z: f64, offset: f64| {
             self.rigs.each_ref().map(|rig| {
                 let mut pose = rig.under_clear_of(centre.y + shift + offset, z, self.removal_clear + offset);

@@ -70,14 +70,17 @@ impl Part {
     /// The longest flat stretch of the part once bent on its first `bent` lines, m: the widest
     /// gap between its edges and those lines.
     pub fn longest_flat(&self, bent: usize) -> f64 {
-        let lines = &self.bend_lines[..bent.min(self.bend_lines.len())];
-        let edges: Vec<f64> = std::iter::once(0.0).chain(lines.iter().copied()).chain(std::iter::once(self.depth)).collect();
-        edges.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+        self.edges_at(&self.bend_lines[..bent.min(self.bend_lines.len())]).windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
     }
 
     /// The segments' edges across the sheet: 0, the bend lines, the depth.
     fn edges(&self) -> Vec<f64> {
-        std::iter::once(0.0).chain(self.bend_lines.iter().copied()).chain(std::iter::once(self.depth)).collect()
+        self.edges_at(&self.bend_lines)
+    }
+
+    /// 0, `lines`, the depth.
+    fn edges_at(&self, lines: &[f64]) -> Vec<f64> {
+        std::iter::once(0.0).chain(lines.iter().copied()).chain(std::iter::once(self.depth)).collect()
     }
 
     /// The chain of segments: segment 0 is the root (sheet frame), segment i ≥ 1 hangs on hinge
