@@ -98,7 +98,7 @@ impl Default for ContactOptions {
             max_sweeps: 200,
             tolerance: 1e-6,
             direct_rows: 600,
-            newton_iterations: 12,
+            newton_iterations: 24,
             admm_iterations: 100,
             max_per_pair: 32,
             reduction_cell: 3e-3,

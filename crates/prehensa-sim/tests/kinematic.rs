@@ -1,6 +1,7 @@
 //! Kinematic articulations (no degrees of freedom, moved by the caller with a known twist): a
 //! box resting on a rising platform rises with it without sinking in, a platform sliding under
-//! a box drags it by friction at μ g, and a platform moving away lets the box fall freely.
+//! a box drags it by friction at μ g, a platform moving away lets the box fall freely, and a ram
+//! closing on a box with a force limit crushes it at that force in converged steps.
 
 use nalgebra::{Vector3, Vector6};
 use prehensa_sim::dynamics::Base;
@@ -98,4 +99,51 @@ fn a_platform_moving_away_lets_the_box_fall() {
     }
     let vz = state.articulations[1].v[2];
     assert!((vz + 9.81 * 0.2).abs() < 0.02, "{vz}");
+}
+
+#[test]
+fn a_box_crushed_between_a_ram_and_the_platform_carries_its_force_limit_in_converged_steps() {
+    // A descending ram over the box on the platform: no impulse keeps the box out of both, and
+    // with a force limit its contacts carry that force while the ram closes through it. Each
+    // face touches the box at its corners, a hyperstatic set whose W is singular.
+    let (model, state) = scene(0.5);
+    let limit = 400.0;
+    let ram = ArticulationModel {
+        name: "ram".into(),
+        body: MultiBody::single(
+            "ram",
+            Inertia::zero(),
+            vec![Geometry {
+                name: "ram".into(),
+                shape: Shape::Box { half_extents: Vector3::new(0.5, 0.5, 0.05) },
+                pose: Pose::identity(),
+                material: "steel".into(),
+            }],
+        ),
+        base: Base::Fixed,
+        joint_damping: vec![],
+    };
+    let mut articulations = model.articulations.clone();
+    articulations.push(ram);
+    let mut crushed = Model::new(articulations, model.options.clone()).unwrap();
+    crushed.friction = model.friction.clone();
+    crushed.set_contact_force_limit(1, limit).unwrap();
+    let mut poses: Vec<Pose> = state.articulations.iter().map(|a| a.base_pose).collect();
+    poses.push(Pose::from_translation(Vector3::new(0.0, 0.0, 2.0 * HALF + 0.05 + 0.002)));
+    let mut state = State::new(&crushed, &poses);
+    let speed = 0.05;
+    let mut limited_steps = 0;
+    for k in 0..300 {
+        state.articulations[2].kinematic_twist = Vector6::new(0.0, 0.0, -speed, 0.0, 0.0, 0.0);
+        let r = step(&crushed, &mut state, &Inputs::NONE).unwrap();
+        state.articulations[2].base_pose.translation.z -= speed * H;
+        assert!(r.solver.converged, "step {k}: {:?}", r.solver);
+        if r.solver.force_limited > 0 {
+            limited_steps += 1;
+            let largest = r.contacts.iter().map(|c| c.force).fold(0.0, f64::max);
+            assert!(largest <= limit * (1.0 + 1e-9), "step {k}: {largest} N over the {limit} N limit");
+        }
+    }
+    // The ram reached the box after 40 steps and closed through it for the rest.
+    assert!(limited_steps > 200, "{limited_steps} steps at the limit");
 }

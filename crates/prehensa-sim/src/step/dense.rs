@@ -85,6 +85,11 @@ impl Lu {
         self.lu.view_mut()
     }
 
+    /// The matrix filled through [`Lu::matrix`] (its factors once [`Lu::factor`] ran).
+    pub fn matrix_view(&self) -> MatRef<'_, f64> {
+        self.lu.view()
+    }
+
     /// Factorises the matrix filled through [`Lu::matrix`]; false when a pivot is zero or the
     /// factor is not finite.
     pub fn factor(&mut self) -> bool {

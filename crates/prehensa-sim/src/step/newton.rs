@@ -56,6 +56,11 @@ const REGULARISATION: f64 = 1e-8;
 /// diagonal of `W`: its first value, and the step below which it grows.
 const FIRST_DAMPING: f64 = 1e-6;
 const SHORT_STEP: f64 = 1.0 / 64.0;
+/// After a line search that found no step: the damping the iteration is retried with, how much
+/// it grows at each further failure, and the largest tried before the solve gives up.
+const FIRST_RETRY_DAMPING: f64 = 1e-4;
+const RETRY_DAMPING_GROWTH: f64 = 100.0;
+const MOST_DAMPING: f64 = 1e4;
 /// A constraint whose own compliance is at least this share of its diagonal of `W` is regular
 /// by it (a pad's node, a sheet's surface, an elastic hinge) and is not regularised: its rows of
 /// the Jacobian stay exact.
@@ -360,6 +365,15 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
             }
             t *= 0.5;
         }
+        if !accepted && damping < MOST_DAMPING {
+            // No step along the direction lowered the merit: the Jacobian is near singular
+            // where the island's constraints cannot all hold (a phalanx squeezed between the
+            // punch and the die, whose contacts only their force limits reconcile), and its
+            // direction runs off along W's null space. Damp it harder and try again: a strongly
+            // damped direction tends to the scaled steepest descent, which the search accepts.
+            damping = (damping * RETRY_DAMPING_GROWTH).max(FIRST_RETRY_DAMPING);
+            continue;
+        }
         if !accepted {
             outcome.failure = Some(NewtonFailure::LineSearch);
             break;
@@ -380,10 +394,19 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
         std::mem::swap(locals, trial_locals);
         outcome.residual = problem.residual(x, u);
     }
-    // Rounding can leave a converged iterate a hair outside the cones.
-    problem.project(x);
-    problem.velocity(x, u);
-    outcome.residual = problem.residual(x, u);
+    // A converged iterate lies within the tolerance of its cones, not on them (a sliding
+    // contact's friction can exceed μ P_n by a part in 1e9). It is projected onto them unless
+    // that undoes the convergence — on a stiff constraint a shift of 1e-8 N s in P_n moves u by
+    // more than the tolerance, which broke 576 converged solves of the careless single-bend
+    // trial — and is otherwise kept as it is, its distance to the cones within the tolerance.
+    trial[..n].copy_from_slice(&x[..n]);
+    problem.project(trial);
+    problem.velocity(trial, u_trial);
+    let projected = problem.residual(trial, u_trial);
+    if projected <= tolerance || projected <= outcome.residual {
+        x[..n].copy_from_slice(&trial[..n]);
+        outcome.residual = projected;
+    }
     if outcome.residual <= tolerance {
         outcome.failure = None;
     } else if outcome.failure.is_none() {

@@ -10,6 +10,11 @@
 //! `W = Zᵀ Z + C` (`ncp.rs`) it costs `O(Σ g³ + rows · m²)` for groups of `g` rows and `m`
 //! coordinates, where a dense LU would cost `O(rows³)`: a sheet pressed on a hundred corners
 //! has nine coordinates, two hands holding it sixty-one.
+//!
+//! With no more rows than the rank the identity saves nothing, and where `E` is tiny against
+//! `U V` (a rigid constraint's block of a Newton Jacobian is `r η`, `η` a part in 1e8 of `W`)
+//! its solution is the difference of two vectors 1e8 times larger: `E + U V` is then formed and
+//! factorised as it is (a phalanx's island: a dozen rows on some twenty coordinates).
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
@@ -27,6 +32,9 @@ pub(crate) struct Woodbury {
     gt: Mat<f64>,
     v: Mat<f64>,
     capacitance: Lu,
+    /// `E + U V` itself, factorised when the rows are no more than the rank (`dense`).
+    whole: Lu,
+    dense: bool,
     n: usize,
     m: usize,
     gathered: Vec<f64>,
@@ -42,6 +50,8 @@ impl Default for Woodbury {
             gt: Mat::zeros(0, 0),
             v: Mat::zeros(0, 0),
             capacitance: Lu::default(),
+            whole: Lu::default(),
+            dense: false,
             n: 0,
             m: 0,
             gathered: Vec::new(),
@@ -73,6 +83,9 @@ impl Woodbury {
         self.n = n;
         self.m = m;
         self.groups = 0;
+        // No more rows than the rank: the identity saves nothing and can cancel (the module's
+        // note), so `E + U V` is formed and factorised as it is.
+        self.dense = n <= m;
         for rows in groups {
             if self.groups == self.rows.len() {
                 self.rows.push(Vec::new());
@@ -82,7 +95,7 @@ impl Woodbury {
             self.rows[k].clear();
             self.rows[k].extend_from_slice(rows);
             fill_block(k, rows, self.blocks[k].matrix(rows.len()));
-            if !self.blocks[k].factor() {
+            if !self.dense && !self.blocks[k].factor() {
                 return false;
             }
             self.groups += 1;
@@ -90,8 +103,22 @@ impl Woodbury {
         ensure(&mut self.gt, m, n);
         ensure(&mut self.v, m, n);
         for i in 0..n {
+            // Uᵀ, overwritten by Gᵀ below unless the system is dense.
             u_row(i, &mut self.gt.col_as_slice_mut(i)[..m]);
             v_column(i, &mut self.v.col_as_slice_mut(i)[..m]);
+        }
+        if self.dense {
+            let mut whole = self.whole.matrix(n);
+            matmul(whole.as_mut(), Accum::Replace, self.gt.as_ref().submatrix(0, 0, m, n).transpose(), self.v.as_ref().submatrix(0, 0, m, n), 1.0, Par::Seq);
+            for (rows, block) in self.rows.iter().zip(&self.blocks).take(self.groups) {
+                let block = block.matrix_view();
+                for (c, &j) in rows.iter().enumerate() {
+                    for (r, &i) in rows.iter().enumerate() {
+                        whole[(i, j)] += block[(r, c)];
+                    }
+                }
+            }
+            return self.whole.factor();
         }
         // G = E⁻¹ U, group by group (its rows gathered as a column-major g × m block).
         for k in 0..self.groups {
@@ -123,6 +150,10 @@ impl Woodbury {
     /// Solves `(E + U V) y = b` in place (the first `n` entries of `b`).
     pub fn solve(&mut self, b: &mut [f64]) {
         let (n, m) = (self.n, self.m);
+        if self.dense {
+            self.whole.solve(&mut b[..n]);
+            return;
+        }
         for k in 0..self.groups {
             let rows = &self.rows[k];
             self.gathered.clear();
@@ -158,14 +189,23 @@ impl Woodbury {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{DMatrix, DVector};
     use rand::{Rng, SeedableRng};
 
-    #[test]
-    fn solves_as_the_dense_system_does() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let (n, m) = (23, 5);
-        let groups: Vec<Vec<usize>> = vec![(0..6).collect(), vec![6], (7..15).collect(), (15..23).collect()];
-        let mut e = nalgebra::DMatrix::<f64>::zeros(n, n);
+    /// A random system of `n` rows and rank `m`: groups of up to eight rows, `E`'s blocks
+    /// `2 I + noise`, `U` and `V` entries in ±1.
+    struct System {
+        groups: Vec<Vec<usize>>,
+        e: DMatrix<f64>,
+        u: DMatrix<f64>,
+        v: DMatrix<f64>,
+        b: DVector<f64>,
+    }
+
+    fn system(seed: u64, n: usize, m: usize) -> System {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let groups: Vec<Vec<usize>> = (0..n).step_by(8).map(|s| (s..(s + 8).min(n)).collect()).collect();
+        let mut e = DMatrix::<f64>::zeros(n, n);
         for g in &groups {
             for &i in g {
                 for &j in g {
@@ -173,10 +213,13 @@ mod tests {
                 }
             }
         }
-        let u = nalgebra::DMatrix::<f64>::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
-        let v = nalgebra::DMatrix::<f64>::from_fn(m, n, |_, _| rng.random_range(-1.0..1.0));
-        let b = nalgebra::DVector::<f64>::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
-        let mut w = Woodbury::default();
+        let u = DMatrix::<f64>::from_fn(n, m, |_, _| rng.random_range(-1.0..1.0));
+        let v = DMatrix::<f64>::from_fn(m, n, |_, _| rng.random_range(-1.0..1.0));
+        let b = DVector::<f64>::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        System { groups, e, u, v, b }
+    }
+
+    fn factor(w: &mut Woodbury, groups: &[Vec<usize>], e: &DMatrix<f64>, u: &DMatrix<f64>, v: &DMatrix<f64>) -> bool {
         let fill = |_, rows: &[usize], mut block: MatMut<'_, f64>| {
             for (a, &i) in rows.iter().enumerate() {
                 for (b, &j) in rows.iter().enumerate() {
@@ -184,18 +227,28 @@ mod tests {
                 }
             }
         };
-        assert!(w.factor(
-            n,
-            m,
+        w.factor(
+            e.nrows(),
+            u.ncols(),
             groups.iter().map(|g| g.as_slice()),
             fill,
             |i, out| out.copy_from_slice(u.row(i).transpose().as_slice()),
-            |j, out| out.copy_from_slice(v.column(j).as_slice())
-        ));
-        let mut y: Vec<f64> = b.iter().copied().collect();
-        w.solve(&mut y);
-        let expected = (&e + &u * &v).lu().solve(&b).unwrap();
-        let error = (nalgebra::DVector::from_vec(y) - &expected).norm();
-        assert!(error < 1e-10 * expected.norm(), "{error}");
+            |j, out| out.copy_from_slice(v.column(j).as_slice()),
+        )
+    }
+
+    #[test]
+    fn solves_as_the_dense_system_does() {
+        // More rows than the rank (the identity) and no more (the whole matrix factorised).
+        for (n, m) in [(23, 5), (9, 14)] {
+            let System { groups, e, u, v, b } = system(5, n, m);
+            let mut w = Woodbury::default();
+            assert!(factor(&mut w, &groups, &e, &u, &v));
+            let mut y: Vec<f64> = b.iter().copied().collect();
+            w.solve(&mut y);
+            let expected = (&e + &u * &v).lu().solve(&b).unwrap();
+            let error = (DVector::from_vec(y) - &expected).norm();
+            assert!(error < 1e-10 * expected.norm(), "{n} x {m}: {error}");
+        }
     }
 }
