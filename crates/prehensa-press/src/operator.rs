@@ -119,6 +119,9 @@ const PUSH_PAST: f64 = 0.002;
 const SQUARE_TOLERANCE: f64 = 1e-4;
 const SQUARINGS: usize = 6;
 const SQUARE: f64 = 0.25;
+/// How much further than its gap a squaring palm pushes, m, doubled at each further squaring:
+/// the palm's pads and coupling turn it into force (about 2 N per millimetre).
+const SQUARE_PRESS: f64 = 1e-3;
 /// Carrying the finished part from the press to the stacking table, s at speed 1, and how high
 /// the pulps are lifted to take it off the die and the supports, m above the shoulder plane
 /// (the hands' couplings give under the part's weight: at the first carry's height the palms
@@ -1040,9 +1043,12 @@ impl ScriptedOperator {
                 if s >= 1.0 {
                     let gaps = self.gaps_to_stops(sim, cycle)?;
                     if self.squarings < SQUARINGS && gaps.iter().any(|g| *g > SQUARE_TOLERANCE) {
-                        // Off a stop on one side: that side's palm pushes on by its gap.
+                        // Off a stop on one side: that side's palm pushes on by its gap, and
+                        // harder each time the part did not follow (its friction on the die
+                        // can hold it against a push that only takes up the gap).
                         for (i, gap) in gaps.iter().enumerate() {
-                            self.push[i] = (push[i].1, push[i].1 - gap.max(0.0));
+                            let harder = if *gap > SQUARE_TOLERANCE { SQUARE_PRESS * 2f64.powi(self.squarings as i32) } else { 0.0 };
+                            self.push[i] = (push[i].1, push[i].1 - gap.max(0.0) - harder);
                         }
                         self.squarings += 1;
                         self.advance(Stage::Push, t);

@@ -120,8 +120,9 @@ fn careful_operator_makes_three_bends_gauged_on_each_flange() {
     // them: a part on one stop only was turned 0.9° and bent 2.5 mm off its line).
     let s = scenario("careful-three-bends.toml");
     let t = run(&s);
-    // Squared by the palms on the flange standing on its elastic hinge: the third bend 0.34 mm
-    // off at one finger.
+    // Squared by the palms on the flange standing on its elastic hinge, pushing harder each
+    // time the part did not follow: the third bend 0.07 mm off at one finger (0.6 mm when the
+    // palms pushed by the gap only and the part's friction on the die held it).
     assert_each_bend_on_its_line(&t, 3, 5e-4);
     // The finished channel, its centre of mass near its last bend, is carried on the palms
     // (fingers turned out, clear of the die) to the stacking table.
