@@ -13,28 +13,31 @@ use prehensa_sim::{Geometry, Inertia, MultiBody, Pose, Shape};
 const H: f64 = 1e-3;
 const HALF: f64 = 0.05;
 
-/// A 1 kg box of 0.1 m on a 1 m × 1 m × 0.1 m platform whose top is at z = 0.
-fn scene(mu: f64) -> (Model, State) {
-    let shape = |name: &str, half: Vector3<f64>| {
-        vec![Geometry { name: name.into(), shape: Shape::Box { half_extents: half }, pose: Pose::identity(), material: "steel".into() }]
-    };
-    let platform = ArticulationModel {
-        name: "platform".into(),
-        body: MultiBody::single("platform", Inertia::zero(), shape("platform", Vector3::new(0.5, 0.5, 0.05))),
-        base: Base::Fixed,
-        joint_damping: vec![],
-    };
-    let inertia = Inertia::solid_box(1000.0, Vector3::repeat(2.0 * HALF), Vector3::zeros());
-    let box_body = ArticulationModel {
-        name: "box".into(),
-        body: MultiBody::single("box", inertia, shape("box", Vector3::repeat(HALF))),
-        base: Base::Free,
-        joint_damping: vec![],
-    };
-    let mut model = Model::new(vec![platform, box_body], StepOptions::default()).unwrap();
+/// A single-body articulation: a steel box of half extents `half`.
+fn slab(name: &str, inertia: Inertia, half: Vector3<f64>, base: Base) -> ArticulationModel {
+    let geometry = Geometry { name: name.into(), shape: Shape::Box { half_extents: half }, pose: Pose::identity(), material: "steel".into() };
+    ArticulationModel { name: name.into(), body: MultiBody::single(name, inertia, vec![geometry]), base, joint_damping: vec![] }
+}
+
+/// A 1 kg box of 0.1 m on a 1 m × 1 m × 0.1 m platform whose top is at z = 0, and `more`
+/// articulations at their poses after them.
+fn scene_with(mu: f64, more: Vec<(ArticulationModel, Pose)>) -> (Model, State) {
+    let platform = slab("platform", Inertia::zero(), Vector3::new(0.5, 0.5, 0.05), Base::Fixed);
+    let box_body = slab("box", Inertia::solid_box(1000.0, Vector3::repeat(2.0 * HALF), Vector3::zeros()), Vector3::repeat(HALF), Base::Free);
+    let mut poses = vec![Pose::from_translation(Vector3::new(0.0, 0.0, -0.05)), Pose::from_translation(Vector3::new(0.0, 0.0, HALF))];
+    let mut articulations = vec![platform, box_body];
+    for (articulation, pose) in more {
+        articulations.push(articulation);
+        poses.push(pose);
+    }
+    let mut model = Model::new(articulations, StepOptions::default()).unwrap();
     model.friction = FrictionTable::uniform(FrictionCoefficients::same(mu));
-    let state = State::new(&model, &[Pose::from_translation(Vector3::new(0.0, 0.0, -0.05)), Pose::from_translation(Vector3::new(0.0, 0.0, HALF))]);
+    let state = State::new(&model, &poses);
     (model, state)
+}
+
+fn scene(mu: f64) -> (Model, State) {
+    scene_with(mu, Vec::new())
 }
 
 /// Moves the platform by its twist over one step, as a caller driving it would.
@@ -106,31 +109,11 @@ fn a_box_crushed_between_a_ram_and_the_platform_carries_its_force_limit_in_conve
     // A descending ram over the box on the platform: no impulse keeps the box out of both, and
     // with a force limit its contacts carry that force while the ram closes through it. Each
     // face touches the box at its corners, a hyperstatic set whose W is singular.
-    let (model, state) = scene(0.5);
+    let ram = slab("ram", Inertia::zero(), Vector3::new(0.5, 0.5, 0.05), Base::Fixed);
+    let above = Pose::from_translation(Vector3::new(0.0, 0.0, 2.0 * HALF + 0.05 + 0.002));
+    let (mut crushed, mut state) = scene_with(0.5, vec![(ram, above)]);
     let limit = 400.0;
-    let ram = ArticulationModel {
-        name: "ram".into(),
-        body: MultiBody::single(
-            "ram",
-            Inertia::zero(),
-            vec![Geometry {
-                name: "ram".into(),
-                shape: Shape::Box { half_extents: Vector3::new(0.5, 0.5, 0.05) },
-                pose: Pose::identity(),
-                material: "steel".into(),
-            }],
-        ),
-        base: Base::Fixed,
-        joint_damping: vec![],
-    };
-    let mut articulations = model.articulations.clone();
-    articulations.push(ram);
-    let mut crushed = Model::new(articulations, model.options.clone()).unwrap();
-    crushed.friction = model.friction.clone();
     crushed.set_contact_force_limit(1, limit).unwrap();
-    let mut poses: Vec<Pose> = state.articulations.iter().map(|a| a.base_pose).collect();
-    poses.push(Pose::from_translation(Vector3::new(0.0, 0.0, 2.0 * HALF + 0.05 + 0.002)));
-    let mut state = State::new(&crushed, &poses);
     let speed = 0.05;
     let mut limited_steps = 0;
     for k in 0..300 {
