@@ -77,6 +77,38 @@ fn joints_never_leave_their_limits() {
 }
 
 #[test]
+fn a_locked_joint_is_held_by_one_row_pushed_either_way() {
+    // The second joint's range is the single value 0.2 rad (as the middle finger's MCP
+    // abduction is 0): one bilateral row holds it, whatever the torque's sign — not a lower and
+    // an upper row in exact opposition, which would make the island's Delassus operator singular.
+    let locked = 0.2;
+    let link = |name: &str, parent, x, (lower, upper)| Body {
+        name: name.into(),
+        parent: Some(parent),
+        joint: Joint {
+            name: format!("{name}_joint"),
+            kind: JointKind::Revolute { axis: Vector3::y(), lower, upper },
+            placement: Pose::from_translation(Vector3::new(x, 0.0, 0.0)),
+        },
+        inertia: Inertia::solid_cylinder_along_x(1000.0, 0.01, 0.1),
+        geometries: vec![],
+    };
+    let arm = MultiBody::new("arm", vec![Body::fixed_root("base"), link("l1", 0, 0.0, (-1e3, 1e3)), link("l2", 1, 0.1, (locked, locked))]).unwrap();
+    let model = model_of(arm, Base::Fixed, 1e-3);
+    let mut state = State::new(&model, &[]);
+    state.articulations[0].q[1] = locked;
+    for k in 0..2000 {
+        let sign = if (k / 250) % 2 == 0 { 1.0 } else { -1.0 };
+        let act = Actuation { force: DVector::from_vec(vec![0.0, 5.0 * sign]), stiffness: DMatrix::zeros(2, 2), damping: DMatrix::zeros(2, 2) };
+        let report = step(&model, &mut state, &Inputs { actuation: &[act] }).unwrap();
+        let q = state.articulations[0].q[1];
+        assert!((q - locked).abs() < 1e-9, "step {k}: the locked joint moved to {q}");
+        assert!(report.solver.converged && report.solver.residual <= 1e-6, "step {k}: {:?}", report.solver);
+        assert_eq!(report.active_limits, 1, "step {k}: the locked joint is held by one row (q = {:?})", state.articulations[0].q);
+    }
+}
+
+#[test]
 fn implicit_coupling_is_stable_for_any_positive_gain() {
     // A 1 g body on a 1e12 N/m spring with no damping: explicit Euler would explode at once.
     for h in [1e-4, 1e-3, 1e-2] {

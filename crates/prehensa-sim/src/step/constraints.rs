@@ -2,7 +2,8 @@
 //! own step matrix `A = M + hB + h²K`, with an impulse `λ` along `sign · e_k` and the row's
 //! velocity `u = sign · v⁺_k + c λ − bound`:
 //!
-//! - a joint limit: `λ ≥ 0`, `u ≥ 0`, `λ u = 0`, no compliance (`sign · v⁺_k ≥ bound`);
+//! - a joint limit: `λ ≥ 0`, `u ≥ 0`, `λ u = 0`, no compliance (`sign · v⁺_k ≥ bound`); a locked
+//!   coordinate's limit is bilateral, `λ` free and `u = 0`;
 //! - an elastic–plastic hinge (`hinge.rs`): `λ` within `[lower, upper] = ±h M_y`, `u = 0` inside,
 //!   `u ≤ 0` at the upper bound and `u ≥ 0` at the lower, the hinge's spring as the compliance
 //!   `c = 1 / (h² k)`.

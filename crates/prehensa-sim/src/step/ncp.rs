@@ -18,6 +18,10 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::coulomb::{project_on_capped_cone, residual};
 
+/// A coupling block at least this share of a contact's own compliance block means the two
+/// contacts load one pad node (the same node gives exactly 1; neighbouring nodes far less).
+const SHARED_NODE: f64 = 0.99;
+
 /// The law of one constraint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Law {
@@ -250,6 +254,22 @@ impl IslandProblem {
                 self.compliance_row(k).iter().find(|(_, c, _)| *c == o).map_or(0.0, |(_, _, entry)| entry[(0, 0)].min(entry[(1, 1)]).min(entry[(2, 2)]))
             }
         }
+    }
+
+    /// Whether contact `k` loads a pad node that another of the island's contacts loads as much
+    /// (their coupling block as large as `k`'s own: a node pinched between two tools). The pad's
+    /// compliance over the two is then singular — it sees only the sum of their forces — so it
+    /// does not make `k`'s rows regular.
+    pub fn shares_compliance(&self, k: usize) -> bool {
+        let (o, law) = self.laws[k];
+        if !matches!(law, Law::Contact { .. }) {
+            return false;
+        }
+        let blocks = self.compliance_row(k);
+        let Some(own) = blocks.iter().find(|(_, c, _)| *c == o).map(|(_, _, entry)| entry.norm()) else {
+            return false;
+        };
+        blocks.iter().any(|(_, c, entry)| *c != o && entry.norm() >= SHARED_NODE * own)
     }
 
     /// Fills the block of `B (C + σ_k I)` (+ `A` on each constraint's own rows) over `rows`

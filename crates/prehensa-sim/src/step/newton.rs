@@ -27,7 +27,13 @@
 //! pad node, a sheet's surface, an elastic hinge: `C_kk ≥ 1e-6 W_kk`) is regular by it and gets
 //! no `η`, so its rows stay exact — regularised, the directions only that compliance holds (a
 //! sheet's line contact on the die) converged at the rate `η / (C + η)`, stalling just above the
-//! tolerance. Once the regions are right a step is exact: the iteration count does not grow with
+//! tolerance — unless another contact loads the same pad node (a fingertip's node pinched
+//! between the punch and the sheet): the pad sees only the sum of the two forces, and their
+//! difference is a null direction of `W` that only `η` regularises, and both get `1e-10 max W_ii`:
+//! along such a direction a step moves by `q / η`, and at 1e-8 a crushed fingertip's impulses
+//! crept 2e-4 N s an iteration towards a solution 0.05 N s away, its steps ending unconverged.
+//! (1e-10 on every rigid constraint too left the rigid power grasp's hyperstatic squeeze above
+//! the tolerance in 5 of 1 000 steps.) Once the regions are right a step is exact: the iteration count does not grow with
 //! the conditioning of `W` (a light sheet on stiff tools).
 //!
 //! Where the line search has to cut a step below 1/64, the next Jacobian is damped in the manner
@@ -52,6 +58,10 @@ const NONMONOTONE_MEMORY: usize = 4;
 const HALVINGS: usize = 24;
 /// Jacobian regularisation of a rigid constraint, relative to the largest diagonal of `W`.
 const REGULARISATION: f64 = 1e-8;
+/// The regularisation of a contact sharing its pad node with another (`IslandProblem::
+/// shares_compliance`), relative to the largest diagonal of `W`: along their null direction a step
+/// moves by `q / η`, so this one is small.
+const SHARED_NODE_REGULARISATION: f64 = 1e-10;
 /// The Levenberg–Marquardt damping after a short step, relative to each constraint's mean
 /// diagonal of `W`: its first value, and the step below which it grows.
 const FIRST_DAMPING: f64 = 1e-6;
@@ -228,8 +238,15 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
     }
     let eta = REGULARISATION * problem.largest_diagonal();
     regularisation.clear();
-    regularisation
-        .extend((0..problem.laws.len()).map(|k| if problem.own_compliance(k) >= REGULAR_BY_COMPLIANCE * problem.mean_diagonal(k) { 0.0 } else { eta }));
+    regularisation.extend((0..problem.laws.len()).map(|k| {
+        if problem.shares_compliance(k) {
+            SHARED_NODE_REGULARISATION * problem.largest_diagonal()
+        } else if problem.own_compliance(k) >= REGULAR_BY_COMPLIANCE * problem.mean_diagonal(k) {
+            0.0
+        } else {
+            eta
+        }
+    }));
     scales.clear();
     scales.extend((0..problem.laws.len()).map(|k| {
         let diagonal = problem.mean_diagonal(k);

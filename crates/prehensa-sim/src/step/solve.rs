@@ -82,7 +82,8 @@ pub(crate) fn stage(model: &Model, state: &mut State, report: &mut StepReport) {
     report.solver.force_limited = blocks.iter().zip(&work.impulse).filter(|(b, p)| p[0] >= b.max_impulse && b.max_impulse.is_finite()).count();
     let held = &work.rows[..work.live_rows];
     hinges::update(model, articulations, &work.systems, held, hinge_states);
-    let limits = || held.iter().filter(|r| r.kind == RowKind::Limit && r.lambda > 0.0);
+    // A locked coordinate's bilateral row holds with an impulse of either sign.
+    let limits = || held.iter().filter(|r| r.kind == RowKind::Limit && r.lambda != 0.0);
     report.active_limits = limits().count();
     limit_warm_start.clear();
     limit_warm_start.extend(limits().map(|r| (r.articulation, r.coordinate, r.sign, r.lambda)));
