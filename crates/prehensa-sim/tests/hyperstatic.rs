@@ -1,11 +1,13 @@
 //! Hyperstatic contact sets — more contacts than the bodies have freedoms, `W` rank-deficient:
 //! a plate resting on four supports (sixteen corner contacts, 48 rows on 6 freedoms) is solved to
 //! the tolerance at every step within the direct solve's budget, rigid and with a surface
-//! stiffness; with the stiffness the load splits as a rigid plate's on equal springs does.
+//! stiffness; with the stiffness the load splits as a rigid plate's on equal springs does; pushed
+//! past its friction, every contact changes from sticking to sliding in one step, converged.
 
-use nalgebra::Vector3;
+use nalgebra::{DVector, Vector3};
 use prehensa_sim::dynamics::Base;
-use prehensa_sim::step::{step, Inputs, StepReport};
+use prehensa_sim::friction::{FrictionCoefficients, FrictionTable};
+use prehensa_sim::step::{step, Actuation, Inputs, StepReport};
 use prehensa_sim::world::{ArticulationModel, Model, State, StepOptions};
 use prehensa_sim::{Geometry, Inertia, MultiBody, Pose, Shape};
 
@@ -119,4 +121,42 @@ fn with_a_surface_stiffness_the_load_splits_as_on_springs() {
     // It sinks by the springs' give: W / (16 k) per contact on average, with the tilt.
     let sink = PLATE_HALF[2] - state.articulations[1].base_pose.translation.z;
     assert!(sink > 0.0 && sink < 4.0 * w / (16.0 * k), "{sink} m");
+}
+
+#[test]
+fn a_plate_pushed_past_its_friction_starts_sliding_in_converged_steps() {
+    // A push rising from half to one and a half times μ W: below μ W the sixteen contacts stick
+    // and the plate stays; past it all of them change to sliding at once, and the plate then
+    // speeds up at (F − μ W) / m.
+    let mu = 0.3;
+    for stiffness in [f64::INFINITY, 1e8] {
+        let (mut model, mut state) = plate_on_supports(Vector3::zeros(), stiffness);
+        model.friction = FrictionTable::uniform(FrictionCoefficients::same(mu));
+        settle(&model, &mut state, 0.1);
+        let (w, mass) = (weight(&model), model.articulations[1].body.bodies()[0].inertia.mass);
+        let contact = &model.options.contact;
+        let steps = 400;
+        let mut speeds = Vec::new();
+        for k in 0..steps {
+            let push = mu * w * (0.5 + k as f64 / steps as f64);
+            let mut actuation = [Actuation::zero(0), Actuation::zero(6)];
+            // The free base's generalised force: its frame's force first.
+            actuation[1].force = DVector::from_column_slice(&[push, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            let report = step(&model, &mut state, &Inputs { actuation: &actuation }).unwrap();
+            assert!(report.solver.converged && report.solver.residual <= contact.tolerance, "k = {stiffness}, step {k}: {:?}", report.solver);
+            let x = state.articulations[1].base_pose.translation.x;
+            if push < 0.98 * mu * w {
+                assert!(x.abs() < 1e-6, "k = {stiffness}, step {k}: crept {x} m at {push} N against μ W = {} N", mu * w);
+            }
+            speeds.push((push, state.articulations[1].v[0]));
+        }
+        // Over the last quarter the push rises linearly: the speed's second difference is
+        // the push's rise over m, its mean slope (F̄ − μ W) / m.
+        let (first, last) = (speeds[3 * steps / 4], speeds[steps - 1]);
+        let h = model.options.timestep;
+        let slope = (last.1 - first.1) / ((steps - 1 - 3 * steps / 4) as f64 * h);
+        let mean_push = 0.5 * (first.0 + last.0);
+        let expected = (mean_push - mu * w) / mass;
+        assert!((slope - expected).abs() < 0.02 * expected, "k = {stiffness}: {slope} m/s² against {expected}");
+    }
 }

@@ -44,6 +44,11 @@
 //! there the undamped direction is dominated by `W`'s near-null directions and the search
 //! accepted steps of 0.002–0.004 for a 1 % gain per iteration, ending at the iteration cap in
 //! 483 of the rigid power grasp's 1 289 direct solves; damped, 65 of 1 238 end there.
+//!
+//! With [`Steps::Full`] (the second try of an island the searched solve left unconverged) a step
+//! Armijo refuses is taken whole and the best iterate by residual is returned: where many
+//! contacts must change region at once the search cuts each step at the first kink, one contact
+//! a step.
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -75,6 +80,16 @@ const MOST_DAMPING: f64 = 1e4;
 /// by it (a pad's node, a sheet's surface, an elastic hinge) and is not regularised: its rows of
 /// the Jacobian stay exact.
 const REGULAR_BY_COMPLIANCE: f64 = 1e-6;
+
+/// How a Newton solve chooses its step length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Steps {
+    /// Backtracking (non-monotone Armijo) on the merit.
+    Searched,
+    /// The full step whenever Armijo refuses it, the best iterate by residual kept and returned:
+    /// the second try of an island the searched solve left unconverged.
+    Full,
+}
 
 /// How a Newton solve ended unconverged.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -133,6 +148,8 @@ pub(crate) struct NewtonWork {
     /// A scratch of `n` entries, `usize::MAX` between uses.
     local: Vec<usize>,
     solver: Woodbury,
+    /// The best iterate of a full-step solve.
+    best: Vec<f64>,
 }
 
 /// The Alart–Curnier function of every constraint at `x` with velocity `u`; returns `½ ‖F‖²`.
@@ -207,7 +224,7 @@ fn evaluate(problem: &IslandProblem, scales: &[f64], x: &[f64], u: &[f64], local
 
 /// Solves `problem` from `x` (overwritten with the iterate reached, projected onto the
 /// admissible set) to `tolerance` within `max_iterations` Newton steps.
-pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, max_iterations: usize, work: &mut NewtonWork) -> NewtonOutcome {
+pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, max_iterations: usize, steps: Steps, work: &mut NewtonWork) -> NewtonOutcome {
     let n = problem.n();
     let m = problem.coordinates;
     let NewtonWork {
@@ -229,6 +246,7 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
         group_rows,
         local,
         solver,
+        best,
     } = work;
     local.clear();
     local.resize(n, usize::MAX);
@@ -271,6 +289,9 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
     let mut recent = [merit; NONMONOTONE_MEMORY];
     let mut outcome = NewtonOutcome { iterations: 0, residual: problem.residual(x, u), failure: None };
     let mut damping = 0.0_f64;
+    best.clear();
+    best.extend_from_slice(&x[..n]);
+    let mut best_residual = outcome.residual;
     while outcome.residual > tolerance {
         if outcome.iterations == max_iterations {
             outcome.failure = Some(NewtonFailure::IterationCap);
@@ -373,7 +394,7 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
             problem.velocity(trial, u_trial);
             let trial_merit = evaluate(problem, scales, trial, u_trial, trial_locals);
             let reference = recent.iter().copied().fold(merit, f64::max);
-            if trial_merit <= reference - 2.0 * ARMIJO * t * merit {
+            if trial_merit <= reference - 2.0 * ARMIJO * t * merit || (steps == Steps::Full && trial_merit.is_finite()) {
                 accepted = true;
                 merit = trial_merit;
                 recent.rotate_left(1);
@@ -410,6 +431,16 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
         std::mem::swap(u, u_trial);
         std::mem::swap(locals, trial_locals);
         outcome.residual = problem.residual(x, u);
+        if outcome.residual < best_residual {
+            best_residual = outcome.residual;
+            best.copy_from_slice(&x[..n]);
+        }
+    }
+    if steps == Steps::Full && best_residual < outcome.residual {
+        // Full steps may leave the region of the best iterate and not come back.
+        x[..n].copy_from_slice(best);
+        problem.velocity(x, u);
+        outcome.residual = best_residual;
     }
     // A converged iterate lies within the tolerance of its cones, not on them (a sliding
     // contact's friction can exceed μ P_n by a part in 1e9). It is projected onto them unless

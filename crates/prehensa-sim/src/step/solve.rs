@@ -4,13 +4,13 @@
 //! conditioned (a free hand's limits, a grasp on soft pads). An island still above the
 //! tolerance after them is solved directly: its working set (the contacts that press or would
 //! close, and its rows) assembled densely (`delassus.rs`) and solved by Newton's method on the
-//! Alart–Curnier function (`newton.rs`), ADMM taking over where Newton's line search stalls
-//! (`admm.rs`), until the residual of the exact law is below the tolerance; contacts outside the
+//! Alart–Curnier function (`newton.rs`; searched steps, then full steps where those stall), ADMM
+//! taking over where both fail (`admm.rs`), until the residual of the exact law is below the tolerance; contacts outside the
 //! working set that the result violates join it and the island is solved again.
 //!
 //! **Bound on the work.** Per island: `gs_sweeps` sweeps (each `O(Σ chain)`), then for a working
 //! set of `n ≤ direct_rows` rows one assembly (`O(n nv)`), up to `DIRECT_ROUNDS` rounds of at
-//! most `newton_iterations` factorisations (Woodbury over the island's `m` coordinates and the
+//! most `2 newton_iterations` factorisations (a searched solve, then a full-step one) (Woodbury over the island's `m` coordinates and the
 //! pads' groups, `woodbury.rs`: `O(n m² + m³)` each) and `admm_iterations` iterations (`O(n m)`
 //! each, refactorised when ρ changes), over at most `WORKING_SET_ROUNDS` working sets:
 //! [`direct_solve_bound`] iterations in all.
@@ -28,12 +28,12 @@ use super::delassus;
 use super::hinges;
 use super::islands::Island;
 use super::joint_limits;
-use super::newton::{self, NewtonFailure};
+use super::newton::{self, NewtonFailure, Steps};
 use super::report::{SolverFailure, SolverReport, StepReport, UnconvergedReason};
 use super::workspace::{SolveWork, VelocitySystem};
 use crate::world::{ContactOptions, Model, State};
 
-/// Rounds of Newton then ADMM in one direct solve.
+/// Rounds of Newton (searched, then full steps) then ADMM in one direct solve.
 const DIRECT_ROUNDS: usize = 2;
 /// Working sets tried per island (each one the last plus the contacts it violated).
 const WORKING_SET_ROUNDS: usize = 4;
@@ -41,7 +41,7 @@ const WORKING_SET_ROUNDS: usize = 4;
 /// The most Newton and ADMM iterations one island's direct solve makes under `options` (the
 /// bound on its work, above): an island that needs more is reported unconverged.
 pub fn direct_solve_bound(options: &ContactOptions) -> usize {
-    WORKING_SET_ROUNDS * DIRECT_ROUNDS * (options.newton_iterations + options.admm_iterations)
+    WORKING_SET_ROUNDS * DIRECT_ROUNDS * (2 * options.newton_iterations + options.admm_iterations)
 }
 
 /// The solve stage: contacts and joint limits together. Limits join when the velocities would
@@ -206,15 +206,21 @@ fn solve_island(
             };
             let mut reason = None;
             for _ in 0..DIRECT_ROUNDS {
-                let outcome = newton::solve(problem, x, tolerance, options.newton_iterations, newton_work);
+                let outcome = newton::solve(problem, x, tolerance, options.newton_iterations, Steps::Searched, newton_work);
                 solver.newton_iterations += outcome.iterations;
                 keep(x, outcome.residual, best);
-                reason = outcome.failure.map(|f| match f {
-                    NewtonFailure::LineSearch => UnconvergedReason::NoDescent,
-                    NewtonFailure::Singular => UnconvergedReason::Singular,
-                    NewtonFailure::IterationCap => UnconvergedReason::IterationCap,
-                });
+                reason = outcome.failure.map(unconverged_reason);
                 if reason.is_none() {
+                    break;
+                }
+                // The searched steps stall where many contacts must change between sticking and
+                // sliding at once (a sheet's line contact on the die as a hand pushes it): each
+                // step is cut at the first kink, one contact a step. Full steps cross them all.
+                let outcome = newton::solve(problem, x, tolerance, options.newton_iterations, Steps::Full, newton_work);
+                solver.newton_iterations += outcome.iterations;
+                keep(x, outcome.residual, best);
+                if outcome.failure.is_none() {
+                    reason = None;
                     break;
                 }
                 let outcome = admm::solve(problem, x, tolerance, options.admm_iterations, admm_work);
@@ -251,6 +257,15 @@ fn solve_island(
         if worse {
             solver.failure = Some(SolverFailure { reason, articulation: island.articulation, residual: residual_now, rows: rows_of_island });
         }
+    }
+}
+
+/// The report's name for how a Newton solve failed.
+fn unconverged_reason(failure: NewtonFailure) -> UnconvergedReason {
+    match failure {
+        NewtonFailure::LineSearch => UnconvergedReason::NoDescent,
+        NewtonFailure::Singular => UnconvergedReason::Singular,
+        NewtonFailure::IterationCap => UnconvergedReason::IterationCap,
     }
 }
 
