@@ -127,7 +127,8 @@ def test_report_renders_and_agrees_with_summary_and_database(scenario: pathlib.P
     assert shown["step-p999-us"] == f"{summary['step_time_us']['p999']:.0f}"
     assert shown["unconverged-steps"] == str(summary["solver"]["unconverged_steps"])
     # The ram's force: recorded in every stored sample, each bend's largest in the bends table,
-    # and no sample of a made bend's stroke above it (the 10 ms samples may miss a short peak).
+    # and no sample of a made bend's stroke above it (the 10 ms samples may miss a short peak);
+    # a stroke that met nothing (a careless operator's part dropped off the die) records none.
     assert all(f is not None and f >= 0.0 for _, f in ram_forces)
     for k, bend in enumerate(summary["bends"]):
         if bend["largest_ram_force_kn"] is None:
@@ -135,7 +136,8 @@ def test_report_renders_and_agrees_with_summary_and_database(scenario: pathlib.P
         assert shown[f"ram-force-bend-{k + 1}"] == f"{bend['largest_ram_force_kn']:.1f}"
         if bend["finished_s"] is not None:
             stroke = [f for t, f in ram_forces if bend["started_s"] <= t <= bend["finished_s"]]
-            assert stroke and 0.0 < max(stroke) / 1e3 <= bend["largest_ram_force_kn"] + 1e-9
+            assert stroke and max(stroke) / 1e3 <= bend["largest_ram_force_kn"] + 1e-9
+            assert (max(stroke) > 0.0) == (bend["largest_ram_force_kn"] > 0.0), bend
     # Both angles of each bend in the table; a bend made to its angle opened from under load by
     # the springback the control corrected for.
     for k, bend in enumerate(summary["bends"]):
