@@ -26,16 +26,8 @@ pub(crate) fn add_held(
         let j = coordinate - art.base.dof();
         let (lo, hi) = art.body.limits()[j];
         let limit = if sign > 0.0 { lo } else { hi };
-        if *live == rows.len() {
-            rows.push(Row::default());
-        }
-        let row = &mut rows[*live];
-        row.set(a, coordinate, sign, sign * (limit - articulations[a].q[j]) / h, systems, scratch);
-        if locked(lo, hi) {
-            row.lower = f64::NEG_INFINITY;
-        }
+        let row = push_limit(rows, live, (a, coordinate, sign), sign * (limit - articulations[a].q[j]) / h, locked(lo, hi), systems, scratch);
         row.warm_start(lambda, systems);
-        *live += 1;
     }
 }
 
@@ -57,33 +49,42 @@ pub(crate) fn add_crossed(
         let st = &articulations[a];
         for (j, &(lo, hi)) in art.body.limits().iter().enumerate() {
             let next = st.q[j] + h * systems[a].constrained[nb + j];
-            if locked(lo, hi) {
-                let has_row = rows[..*live].iter().any(|r| r.kind == RowKind::Limit && (r.articulation, r.coordinate) == (a, nb + j));
-                if next != lo && !has_row {
-                    if *live == rows.len() {
-                        rows.push(Row::default());
-                    }
-                    rows[*live].set(a, nb + j, 1.0, (lo - st.q[j]) / h, systems, scratch);
-                    rows[*live].lower = f64::NEG_INFINITY;
-                    *live += 1;
-                    added = true;
-                }
-                continue;
-            }
-            for (sign, limit, crossed) in [(1.0, lo, next < lo), (-1.0, hi, next > hi)] {
+            // A locked coordinate: its one bilateral row, for a crossing either way.
+            let sides: &[(f64, f64, bool)] = if locked(lo, hi) { &[(1.0, lo, next != lo)] } else { &[(1.0, lo, next < lo), (-1.0, hi, next > hi)] };
+            for &(sign, limit, crossed) in sides {
                 let has_row = rows[..*live].iter().any(|r| r.kind == RowKind::Limit && (r.articulation, r.coordinate, r.sign) == (a, nb + j, sign));
                 if crossed && !has_row {
-                    if *live == rows.len() {
-                        rows.push(Row::default());
-                    }
-                    rows[*live].set(a, nb + j, sign, sign * (limit - st.q[j]) / h, systems, scratch);
-                    *live += 1;
+                    push_limit(rows, live, (a, nb + j, sign), sign * (limit - st.q[j]) / h, locked(lo, hi), systems, scratch);
                     added = true;
                 }
             }
         }
     }
     added
+}
+
+/// Makes the next row of the pool (`live` of them in use) the limit row on `(articulation,
+/// coordinate, sign)` with velocity bound `bound`, bilateral if the coordinate is `locked`.
+#[allow(clippy::too_many_arguments)]
+fn push_limit<'a>(
+    rows: &'a mut Vec<Row>,
+    live: &mut usize,
+    (articulation, coordinate, sign): (usize, usize, f64),
+    bound: f64,
+    locked: bool,
+    systems: &[VelocitySystem],
+    scratch: &mut [f64],
+) -> &'a mut Row {
+    if *live == rows.len() {
+        rows.push(Row::default());
+    }
+    let row = &mut rows[*live];
+    *live += 1;
+    row.set(articulation, coordinate, sign, bound, systems, scratch);
+    if locked {
+        row.lower = f64::NEG_INFINITY;
+    }
+    row
 }
 
 /// Whether a coordinate's range is a single value (held by one bilateral row).

@@ -33,8 +33,8 @@
 //! along such a direction a step moves by `q / η`, and at 1e-8 a crushed fingertip's impulses
 //! crept 2e-4 N s an iteration towards a solution 0.05 N s away, its steps ending unconverged.
 //! (1e-10 on every rigid constraint too left the rigid power grasp's hyperstatic squeeze above
-//! the tolerance in 5 of 1 000 steps.) Once the regions are right a step is exact: the iteration count does not grow with
-//! the conditioning of `W` (a light sheet on stiff tools).
+//! the tolerance in 5 of 1 000 steps.) Once the regions are right a step is exact: the iteration
+//! count does not grow with the conditioning of `W` (a light sheet on stiff tools).
 //!
 //! Where the line search has to cut a step below 1/64, the next Jacobian is damped in the manner
 //! of Levenberg and Marquardt: `δ · mean W_kk` is added to every constraint's `η` (`δ` from 1e-6,
@@ -254,11 +254,12 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
         v.clear();
         v.resize(n, 0.0);
     }
-    let eta = REGULARISATION * problem.largest_diagonal();
+    let largest = problem.largest_diagonal();
+    let (eta, shared_eta) = (REGULARISATION * largest, SHARED_NODE_REGULARISATION * largest);
     regularisation.clear();
     regularisation.extend((0..problem.laws.len()).map(|k| {
         if problem.shares_compliance(k) {
-            SHARED_NODE_REGULARISATION * problem.largest_diagonal()
+            shared_eta
         } else if problem.own_compliance(k) >= REGULAR_BY_COMPLIANCE * problem.mean_diagonal(k) {
             0.0
         } else {
@@ -289,8 +290,12 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
     let mut recent = [merit; NONMONOTONE_MEMORY];
     let mut outcome = NewtonOutcome { iterations: 0, residual: problem.residual(x, u), failure: None };
     let mut damping = 0.0_f64;
+    // Full steps keep their best iterate (a searched solve's merit only falls).
+    let full = steps == Steps::Full;
     best.clear();
-    best.extend_from_slice(&x[..n]);
+    if full {
+        best.extend_from_slice(&x[..n]);
+    }
     let mut best_residual = outcome.residual;
     while outcome.residual > tolerance {
         if outcome.iterations == max_iterations {
@@ -394,7 +399,7 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
             problem.velocity(trial, u_trial);
             let trial_merit = evaluate(problem, scales, trial, u_trial, trial_locals);
             let reference = recent.iter().copied().fold(merit, f64::max);
-            if trial_merit <= reference - 2.0 * ARMIJO * t * merit || (steps == Steps::Full && trial_merit.is_finite()) {
+            if trial_merit <= reference - 2.0 * ARMIJO * t * merit || (full && trial_merit.is_finite()) {
                 accepted = true;
                 merit = trial_merit;
                 recent.rotate_left(1);
@@ -431,12 +436,12 @@ pub(crate) fn solve(problem: &mut IslandProblem, x: &mut [f64], tolerance: f64, 
         std::mem::swap(u, u_trial);
         std::mem::swap(locals, trial_locals);
         outcome.residual = problem.residual(x, u);
-        if outcome.residual < best_residual {
+        if full && outcome.residual < best_residual {
             best_residual = outcome.residual;
             best.copy_from_slice(&x[..n]);
         }
     }
-    if steps == Steps::Full && best_residual < outcome.residual {
+    if full && best_residual < outcome.residual {
         // Full steps may leave the region of the best iterate and not come back.
         x[..n].copy_from_slice(best);
         problem.velocity(x, u);

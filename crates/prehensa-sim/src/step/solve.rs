@@ -5,13 +5,14 @@
 //! tolerance after them is solved directly: its working set (the contacts that press or would
 //! close, and its rows) assembled densely (`delassus.rs`) and solved by Newton's method on the
 //! Alart–Curnier function (`newton.rs`; searched steps, then full steps where those stall), ADMM
-//! taking over where both fail (`admm.rs`), until the residual of the exact law is below the tolerance; contacts outside the
-//! working set that the result violates join it and the island is solved again.
+//! taking over where both fail (`admm.rs`), until the residual of the exact law is below the
+//! tolerance; contacts outside the working set that the result violates join it and the island
+//! is solved again.
 //!
 //! **Bound on the work.** Per island: `gs_sweeps` sweeps (each `O(Σ chain)`), then for a working
 //! set of `n ≤ direct_rows` rows one assembly (`O(n nv)`), up to `DIRECT_ROUNDS` rounds of at
-//! most `2 newton_iterations` factorisations (a searched solve, then a full-step one) (Woodbury over the island's `m` coordinates and the
-//! pads' groups, `woodbury.rs`: `O(n m² + m³)` each) and `admm_iterations` iterations (`O(n m)`
+//! most `2 newton_iterations` factorisations (a searched solve, then a full-step one; Woodbury
+//! over the island's `m` coordinates and the pads' groups, `woodbury.rs`: `O(n m² + m³)` each) and `admm_iterations` iterations (`O(n m)`
 //! each, refactorised when ρ changes), over at most `WORKING_SET_ROUNDS` working sets:
 //! [`direct_solve_bound`] iterations in all.
 //! An island too large for the direct solve is swept to `max_sweeps`. A solve that ends above the
